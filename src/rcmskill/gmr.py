@@ -1,0 +1,240 @@
+"""Gaussian mixture model (eqs. 3-6) fitted by EM, and Gaussian mixture regression (eqs. 7-10).
+
+EM is scikit-learn's :class:`~sklearn.mixture.GaussianMixture` (full
+covariances); the regression is written here, vectorised over query points,
+with the activations ``h_k`` of eq. (9) computed in the log domain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.mixture import GaussianMixture
+
+from . import paper
+
+__all__ = ["GMR", "MixtureFit", "fit_gmm"]
+
+
+@dataclass(frozen=True)
+class MixtureFit:
+    """A GMM fitted by EM, in the data's own units.
+
+    Attributes
+    ----------
+    priors : ndarray, shape (K,)
+        ``lambda_k = p(k)`` of eq. (4).
+    means : ndarray, shape (K, n_features)
+    covariances : ndarray, shape (K, n_features, n_features)
+    n_iter : int
+        EM iterations used.
+    converged : bool
+        Whether the change of the average log-likelihood fell below ``tol``.
+    log_likelihood : float
+        Average log-likelihood ``L_Theta`` of eq. (6) of the training data.
+    """
+
+    priors: np.ndarray
+    means: np.ndarray
+    covariances: np.ndarray
+    n_iter: int
+    converged: bool
+    log_likelihood: float
+
+    def gmr(self, in_dims) -> GMR:
+        """The regression conditioned on the features ``in_dims``."""
+        return GMR(self.priors, self.means, self.covariances, in_dims)
+
+
+def fit_gmm(
+    data: np.ndarray,
+    n_components: int = paper.N_GMM,
+    *,
+    tol: float = 1e-4,
+    max_iter: int = 500,
+    reg_covar: float = 1e-6,
+    seed: int | np.random.Generator = 0,
+) -> MixtureFit:
+    """Fit a full-covariance GMM by EM.
+
+    The data are standardised per feature before EM (so that ``reg_covar`` and
+    ``tol`` mean the same for a phase in [0, 1] and a forcing term in metres)
+    and the mixture is mapped back to the data's units.
+
+    Parameters
+    ----------
+    data : ndarray, shape (n_samples, n_features)
+        Pooled samples, e.g. ``(s_t, F_t)`` of every demonstration.
+    n_components : int
+        ``K``; 10 in the paper.
+    tol : float
+        EM stops when the average log-likelihood (of the standardised data)
+        changes by less than this between iterations (the reading of the
+        paper's stopping rule, METHOD.md).
+    max_iter : int
+        Most EM iterations.
+    reg_covar : float
+        Added to the diagonal of the standardised covariances.
+    seed : int or numpy.random.Generator
+        Seeds k-means initialisation.
+
+    Returns
+    -------
+    MixtureFit
+    """
+    data = np.asarray(data, dtype=float)
+    if data.ndim != 2 or data.shape[0] < n_components:
+        raise ValueError(
+            f"data must have shape (n_samples >= {n_components}, n_features), got {data.shape}"
+        )
+    if not np.all(np.isfinite(data)):
+        raise ValueError("data hold NaN or inf")
+    if isinstance(seed, np.random.Generator):
+        seed = int(seed.integers(2**31 - 1))
+    mean, sd = data.mean(axis=0), data.std(axis=0)
+    sd = np.where(sd > 0, sd, 1.0)
+    gm = GaussianMixture(
+        n_components,
+        covariance_type="full",
+        tol=tol,
+        max_iter=max_iter,
+        reg_covar=reg_covar,
+        random_state=seed,
+    ).fit((data - mean) / sd)
+    log_likelihood = gm.score((data - mean) / sd) - np.sum(np.log(sd))
+    return MixtureFit(
+        priors=gm.weights_.copy(),
+        means=gm.means_ * sd + mean,
+        covariances=gm.covariances_ * sd[:, None] * sd[None, :],
+        n_iter=int(gm.n_iter_),
+        converged=bool(gm.converged_),
+        log_likelihood=float(log_likelihood),
+    )
+
+
+class GMR:
+    """Gaussian mixture regression, eqs. (7)-(10).
+
+    Parameters
+    ----------
+    priors : ndarray, shape (K,)
+    means : ndarray, shape (K, n_features)
+    covariances : ndarray, shape (K, n_features, n_features)
+    in_dims : sequence of int
+        The conditioning features (``s_t``); the others are predicted.
+    """
+
+    def __init__(self, priors, means, covariances, in_dims) -> None:
+        self.priors = np.asarray(priors, dtype=float)
+        self.means = np.asarray(means, dtype=float)
+        self.covariances = np.asarray(covariances, dtype=float)
+        K, d = self.means.shape
+        if self.priors.shape != (K,) or self.covariances.shape != (K, d, d):
+            raise ValueError(
+                f"priors (K,), means (K, d), covariances (K, d, d) disagree: "
+                f"{self.priors.shape}, {self.means.shape}, {self.covariances.shape}"
+            )
+        self.in_dims = np.atleast_1d(np.asarray(in_dims, dtype=int))
+        if (
+            np.any(self.in_dims < 0)
+            or np.any(self.in_dims >= d)
+            or len(set(self.in_dims)) != len(self.in_dims)
+        ):
+            raise ValueError(
+                f"in_dims {self.in_dims.tolist()} must be distinct features of 0..{d - 1}"
+            )
+        self.out_dims = np.setdiff1d(np.arange(d), self.in_dims)
+        i, o = self.in_dims, self.out_dims
+        s_ii = self.covariances[:, i[:, None], i]
+        s_oi = self.covariances[:, o[:, None], i]
+        s_oo = self.covariances[:, o[:, None], o]
+        chol = np.linalg.cholesky(s_ii)  # (K, n_in, n_in)
+        prec = np.linalg.inv(s_ii)
+        m_i = self.means[:, i]
+        # log lambda_k N(x; mu_k, S_k) = c_k + b_k.x - 1/2 (x x^T) : P_k, as matrix products
+        self._quad = prec.reshape(len(prec), -1).T  # (n_in^2, K)
+        self._lin = np.einsum("kij,kj->ik", prec, m_i)  # (n_in, K)
+        self._const = (
+            np.log(self.priors)
+            - 0.5 * len(i) * np.log(2 * np.pi)
+            - np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(1)
+            - 0.5 * np.einsum("ki,ki->k", m_i, self._lin.T)
+        )
+        #: Regression matrices Sigma_Xt Sigma_tt^-1 of eq. (8), shape (K, n_out, n_in).
+        self.gains = np.linalg.solve(s_ii, np.swapaxes(s_oi, 1, 2)).swapaxes(1, 2)
+        #: Conditional covariances hat Sigma_XX,k of eq. (8), shape (K, n_out, n_out).
+        self.cond_covariances = s_oo - self.gains @ np.swapaxes(s_oi, 1, 2)
+        # hat s_X,k = offsets_k + gains_k x
+        self._offsets = self.means[:, o] - np.einsum("koi,ki->ko", self.gains, m_i)
+
+    @classmethod
+    def from_mixture(cls, mixture: GaussianMixture, in_dims) -> GMR:
+        """Regression from a fitted scikit-learn ``GaussianMixture`` (full covariances)."""
+        if getattr(mixture, "covariance_type", None) != "full" or not hasattr(mixture, "means_"):
+            raise ValueError("from_mixture needs a fitted GaussianMixture(covariance_type='full')")
+        return cls(mixture.weights_, mixture.means_, mixture.covariances_, in_dims)
+
+    def _check(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1 and len(self.in_dims) == 1:
+            x = x[:, None]
+        if x.ndim != 2 or x.shape[1] != len(self.in_dims):
+            raise ValueError(f"x must have shape (n, {len(self.in_dims)}), got {x.shape}")
+        return x
+
+    def activations(self, x) -> np.ndarray:
+        """The weights ``h_k`` of eq. (9).
+
+        Parameters
+        ----------
+        x : ndarray, shape (n, n_in) (or (n,) for one input)
+
+        Returns
+        -------
+        h : ndarray, shape (n, K)
+            Rows sum to one, also far from every component (log-sum-exp).
+        """
+        return self._activations(self._check(x))
+
+    def _activations(self, x: np.ndarray) -> np.ndarray:
+        xx = (x[:, :, None] * x[:, None, :]).reshape(len(x), -1)
+        log_w = self._const + x @ self._lin - 0.5 * (xx @ self._quad)  # (n, K)
+        log_w -= log_w.max(axis=1, keepdims=True)
+        w = np.exp(log_w)
+        return w / w.sum(axis=1, keepdims=True)
+
+    def _component_means(self, x: np.ndarray) -> np.ndarray:
+        """hat s_X,k of eq. (8) at every query, shape (K, n, n_out)."""
+        return self._offsets[:, None, :] + np.einsum("koi,ni->kno", self.gains, x)
+
+    def predict(self, x, covariance: str = "paper") -> tuple[np.ndarray, np.ndarray]:
+        """Conditional mean and covariance of the outputs given ``x``.
+
+        Parameters
+        ----------
+        x : ndarray, shape (n, n_in) (or (n,) for one input)
+        covariance : {"paper", "exact"}
+            ``"paper"``: ``sum_k h_k^2 hat Sigma_k`` (eq. 10). ``"exact"``: the
+            law of total variance, ``sum_k h_k (hat Sigma_k + m_k m_k^T) - m m^T``.
+
+        Returns
+        -------
+        mean : ndarray, shape (n, n_out)
+            ``sum_k h_k hat s_X,k`` (eqs. 8 and 10).
+        cov : ndarray, shape (n, n_out, n_out)
+        """
+        if covariance not in ("paper", "exact"):
+            raise ValueError(f"covariance must be 'paper' or 'exact', got {covariance!r}")
+        x = self._check(x)
+        h = self._activations(x)  # (n, K)
+        K, n_out, n_in = self.gains.shape
+        gain = (h @ self.gains.reshape(K, -1)).reshape(-1, n_out, n_in)
+        mean = h @ self._offsets + np.einsum("noi,ni->no", gain, x)
+        w = h * h if covariance == "paper" else h
+        cov = (w @ self.cond_covariances.reshape(K, -1)).reshape(-1, n_out, n_out)
+        if covariance == "exact":
+            m_k = self._component_means(x)
+            cov += np.einsum("nk,kno,knp->nop", h, m_k, m_k, optimize=True)
+            cov -= mean[:, :, None] * mean[:, None, :]
+        return mean, cov

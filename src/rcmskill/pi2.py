@@ -1,0 +1,507 @@
+"""Per-time-step PI2 (eqs. 11-15, Algorithm 1) learning a DMP's shape and goal together.
+
+One update (Algorithm 1): draw ``K`` noisy parameter vectors
+``theta_k = omega + eps_k`` with ``eps_k ~ N(0, sigma^2 Sigma)`` (constant over the
+movement, Theodorou, Buchli and Schaal 2010); roll them out in one batch; form
+the cost-to-go ``S_{i,k}`` from every step ``i`` (eq. 12: immediate costs, the
+terminal cost and the control cost through the projection ``M_t``); turn it
+into probabilities over rollouts at every step,
+``P_{i,k} = exp(-lambda (S_{i,k} - min_k S_i) / (max_k S_i - min_k S_i))``
+normalised (eq. 13, ``lambda`` standing for the paper's ``1/gamma``); project the
+noise per step, ``delta omega_i = sum_k P_{i,k} M_i eps_k`` (eq. 13); average over
+time with weights ``(N - i) w_{j,i}`` (eq. 14); ``omega <- omega + delta omega`` (eq. 15).
+
+The paper's extension learns the goal too: ``g`` is perturbed in every rollout,
+``g_k = g + eps^g_k``, and moved by ``sum_k P_{0,k} eps^g_k`` (the probabilities
+of the whole movement). The forcing term's factor ``a`` stays the nominal one
+(:meth:`rcmskill.dmp.DMP.rollout`), so a goal perturbation moves the attractor.
+
+Notation: ``N`` steps, ``B`` basis functions, ``D`` dimensions, ``K`` rollouts.
+With ``R = r diag((c_j a_d)^2)`` (``c_j`` the basis centres, ``a_d`` the
+forcing scale) the exploration covariance ``Sigma = diag((c_j a_d)^-2)`` is
+``R^-1`` up to a factor, as PI2 assumes, and ``sigma`` is the exploration in
+metres of forcing term: ``h_t^T eps`` has about the same size at every step
+although ``h`` carries the phase ``s``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dmp import DMP, Rollout
+
+__all__ = [
+    "PI2",
+    "LearningResult",
+    "Update",
+    "cost_to_go",
+    "probabilities",
+    "projection",
+    "shape_noise",
+    "time_average",
+]
+
+
+def cost_to_go(r: np.ndarray) -> np.ndarray:
+    """``S_i = sum_{t >= i} r_t`` (eq. 12), per rollout.
+
+    Parameters
+    ----------
+    r : ndarray, shape (n_rollouts, n_steps)
+        Cost of every step, terminal cost included at the last.
+
+    Returns
+    -------
+    S : ndarray, shape (n_rollouts, n_steps)
+    """
+    return np.cumsum(r[:, ::-1], axis=1)[:, ::-1]
+
+
+def probabilities(S: np.ndarray, lam: float) -> np.ndarray:
+    """Per-step probabilities of the rollouts (eq. 13, Algorithm 1 step 1).
+
+    Parameters
+    ----------
+    S : ndarray, shape (n_rollouts, n_steps)
+        Cost-to-go.
+    lam : float
+        Inverse temperature of the normalised exponent (the paper's ``1/gamma``).
+
+    Returns
+    -------
+    P : ndarray, shape (n_rollouts, n_steps)
+        Non-negative, summing to one over rollouts at every step; uniform where
+        all rollouts cost the same.
+    """
+    lo = S.min(axis=0)
+    span = S.max(axis=0) - lo
+    span = np.where(span > 0, span, 1.0)
+    e = np.exp(-lam * (S - lo) / span)
+    return e / e.sum(axis=0)
+
+
+def projection(h: np.ndarray, r_inv: np.ndarray) -> np.ndarray:
+    """The projection ``M_t = R^-1 h_t h_t^T / (h_t^T R^-1 h_t)`` of eq. (12).
+
+    Parameters
+    ----------
+    h : ndarray, shape (n_steps, n_basis)
+    r_inv : ndarray, shape (n_basis,)
+        Diagonal of ``R^-1``.
+
+    Returns
+    -------
+    M : ndarray, shape (n_steps, n_basis, n_basis)
+        One matrix per step (for inspection and tests; the update itself never
+        forms them).
+    """
+    rh = h * r_inv
+    return rh[:, :, None] * h[:, None, :] / np.sum(rh * h, axis=1)[:, None, None]
+
+
+def time_average(delta: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The time average of eq. (14).
+
+    Parameters
+    ----------
+    delta : ndarray, shape (n_steps, dim, n_basis)
+        Per-step updates ``delta omega_{t_i}``.
+    w : ndarray, shape (n_steps, n_basis)
+        Basis activations ``w_{j, t_i}``.
+
+    Returns
+    -------
+    ndarray, shape (dim, n_basis)
+        ``sum_i (N - i) w_{j,i} [delta omega_i]_j / sum_i (N - i) w_{j,i}``.
+    """
+    n = delta.shape[0]
+    W = (n - np.arange(n))[:, None] * w
+    return np.einsum("tj,tdj->dj", W, delta) / W.sum(axis=0)
+
+
+def shape_noise(
+    dmp: DMP, a: np.ndarray, sigma: float, rng: np.random.Generator, n: int
+) -> np.ndarray:
+    """Draws of ``N(0, sigma^2 Sigma)`` on ``omega`` with ``Sigma = diag((c_j a_d)^-2)``.
+
+    Parameters
+    ----------
+    dmp : DMP
+    a : ndarray, shape (dim,)
+        Forcing factor.
+    sigma : float
+        Standard deviation in metres of forcing term.
+    rng : numpy.random.Generator
+    n : int
+        Number of draws.
+
+    Returns
+    -------
+    eps : ndarray, shape (n, dim, n_basis)
+    """
+    sd = sigma / (np.abs(a)[:, None] * dmp.centers[None, :])
+    return sd * rng.standard_normal((n, len(a), dmp.n_basis))
+
+
+@dataclass(frozen=True)
+class Update:
+    """The outcome of one PI2 update.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (dim, n_basis)
+        Updated shape parameters (eq. 15).
+    goal : ndarray, shape (dim,)
+        Updated goal.
+    rollout : Rollout
+        The batch, shape (1 + n_rollouts, n_steps, dim): row 0 is the noise-free
+        rollout of the parameters before the update.
+    cost_to_go : ndarray, shape (1 + n_rollouts, n_steps)
+    probabilities : ndarray, shape (n_rollouts, n_steps)
+    reuse : tuple or None
+        ``(theta, goal)`` of the best rollouts, for the next update.
+    """
+
+    omega: np.ndarray
+    goal: np.ndarray
+    rollout: Rollout
+    cost_to_go: np.ndarray
+    probabilities: np.ndarray
+    reuse: tuple | None
+
+
+@dataclass(frozen=True)
+class LearningResult:
+    """What a PI2 run returns.
+
+    Attributes
+    ----------
+    cost : ndarray, shape (n_updates,)
+        Total cost ``S_0`` of the noise-free rollout (the current mean) at
+        each update, before the update.
+    spread : ndarray, shape (n_updates,)
+        RMS distance (m) of the noisy rollouts from the mean rollout, averaged
+        over the movement.
+    noise : ndarray, shape (n_updates,)
+        Exploration ``sigma`` used at each update.
+    snapshot_updates : ndarray of int, shape (n_snapshots,)
+    samples : ndarray, shape (n_snapshots, n_rollouts, n_steps, dim)
+        The noisy rollouts' paths at ``snapshot_updates``.
+    means : ndarray, shape (n_snapshots, n_steps, dim)
+        The mean rollout's path at ``snapshot_updates``.
+    trajectory : ndarray, shape (n_steps, dim)
+        Final mean path (after the last update).
+    omega : ndarray, shape (dim, n_basis)
+    goal : ndarray, shape (dim,)
+    converged_at : int
+        First update from which the mean cost stays within ``convergence_tol``
+        (relative) of its final value.
+    """
+
+    cost: np.ndarray
+    spread: np.ndarray
+    noise: np.ndarray
+    snapshot_updates: np.ndarray
+    samples: np.ndarray
+    means: np.ndarray
+    trajectory: np.ndarray
+    omega: np.ndarray
+    goal: np.ndarray
+    converged_at: int
+    extras: dict = field(default_factory=dict)
+
+
+class PI2:
+    """Per-time-step PI2 for a :class:`~rcmskill.dmp.DMP`, every update one batch rollout.
+
+    Parameters
+    ----------
+    dmp : DMP
+    cost : callable
+        ``Rollout -> ndarray (n_rollouts, n_steps)``, immediate and terminal
+        cost (a :class:`rcmskill.costs.Cost`).
+    x0 : ndarray, shape (dim,)
+        Start of every rollout.
+    scale : ndarray, shape (dim,), optional
+        The forcing factor ``a``; default ``dmp.scale(x0, goal)`` of the first
+        goal, then held.
+    n_rollouts : int
+        ``K`` noisy rollouts per update (>= 2).
+    noise : float
+        Initial exploration ``sigma`` in metres of forcing term (>= 0).
+    noise_decay : float
+        ``sigma`` is multiplied by this after every update (0 < decay <= 1).
+    goal_noise : float
+        Initial exploration of the goal in metres (>= 0); decays alike.
+    learn_goal : bool
+        Learn ``g`` with ``omega`` (the paper's extension).
+    lam : float
+        Inverse temperature ``lambda`` (> 0).
+    control_weight : float
+        ``r`` in ``R = r diag((c_j a_d)^2)`` (>= 0).
+    n_reuse : int
+        Best rollouts of the previous update kept in the next (0 <= n_reuse < K).
+    """
+
+    def __init__(
+        self,
+        dmp: DMP,
+        cost,
+        x0: np.ndarray,
+        *,
+        scale: np.ndarray | None = None,
+        n_rollouts: int = 10,
+        noise: float = 0.01,
+        noise_decay: float = 0.99,
+        goal_noise: float = 0.0,
+        learn_goal: bool = False,
+        lam: float = 10.0,
+        control_weight: float = 1.0,
+        n_reuse: int = 0,
+    ) -> None:
+        checks = {
+            "n_rollouts": (n_rollouts, n_rollouts >= 2, "at least 2"),
+            "noise": (noise, np.isfinite(noise) and noise >= 0, "finite and >= 0"),
+            "noise_decay": (noise_decay, 0 < noise_decay <= 1, "in (0, 1]"),
+            "goal_noise": (goal_noise, np.isfinite(goal_noise) and goal_noise >= 0, ">= 0"),
+            "lam": (lam, np.isfinite(lam) and lam > 0, "> 0"),
+            "control_weight": (control_weight, control_weight >= 0, ">= 0"),
+            "n_reuse": (n_reuse, 0 <= n_reuse < n_rollouts, "in [0, n_rollouts)"),
+        }
+        for name, (value, ok, need) in checks.items():
+            if not ok:
+                raise ValueError(f"PI2 setting {name}={value!r} is invalid: it must be {need}")
+        self.dmp, self.cost = dmp, cost
+        self.x0 = np.asarray(x0, dtype=float)
+        self.scale = None if scale is None else np.asarray(scale, dtype=float)
+        self.n_rollouts, self.n_reuse = int(n_rollouts), int(n_reuse)
+        self.noise, self.noise_decay, self.goal_noise = float(noise), float(noise_decay), goal_noise
+        self.learn_goal, self.lam, self.control_weight = (
+            bool(learn_goal),
+            float(lam),
+            control_weight,
+        )
+        h = dmp.basis
+        self._r_inv = dmp.centers**-2.0  # diagonal of R^-1 up to r a_d^2 (cancels in M_t)
+        self._q = np.sum(h * h * self._r_inv, axis=1)  # h_t^T R^-1 h_t, (N,)
+        n = dmp.n_steps
+        W = (n - np.arange(n))[:, None] * dmp.activations()  # eq. (14) weights, (N, B)
+        self._update_matrix = (W * h * self._r_inv).T / W.sum(axis=0)[:, None]  # (B, N)
+
+    # -- one update ---------------------------------------------------------------------
+    def _scale(self, goal: np.ndarray) -> np.ndarray:
+        return self.dmp.scale(self.x0, goal) if self.scale is None else self.scale
+
+    def sample(self, sigma: float, goal_sigma: float, a: np.ndarray, rng: np.random.Generator):
+        """Exploration noise of one update.
+
+        Returns
+        -------
+        eps : ndarray, shape (n_rollouts, dim, n_basis)
+            ``N(0, sigma^2 Sigma)``, ``Sigma = diag((c_j a_d)^-2)``.
+        eps_goal : ndarray, shape (n_rollouts, dim)
+            ``N(0, goal_sigma^2)`` where the goal is learned, else zeros.
+        """
+        eps = shape_noise(self.dmp, a, sigma, rng, self.n_rollouts)
+        dim = len(a)
+        eps_goal = np.zeros((self.n_rollouts, dim))
+        if self.learn_goal:
+            eps_goal = goal_sigma * rng.standard_normal((self.n_rollouts, dim))
+        return eps, eps_goal
+
+    def evaluate(self, omega, goal, eps, eps_goal, a) -> tuple[Rollout, np.ndarray, np.ndarray]:
+        """Roll out ``omega + eps_k`` towards ``goal + eps^g_k`` in one batch; cost per step.
+
+        Parameters
+        ----------
+        omega : ndarray, shape (dim, n_basis)
+        goal : ndarray, shape (dim,)
+        eps : ndarray, shape (n, dim, n_basis)
+        eps_goal : ndarray, shape (n, dim)
+        a : ndarray, shape (dim,)
+
+        Returns
+        -------
+        rollout : Rollout
+            Arrays of shape (n, n_steps, dim).
+        r : ndarray, shape (n, n_steps)
+            Immediate plus terminal cost plus the control cost
+            ``1/2 (omega + M_t eps)^T R (omega + M_t eps)`` of eq. (12).
+        h_eps : ndarray, shape (n_steps, n, dim)
+            ``h_t^T eps_k`` per dimension, which the update reuses.
+        """
+        rollout = self.dmp.rollout(omega + eps, goal + eps_goal, self.x0, scale=a)
+        r = self.cost(rollout)
+        n, dim, b = eps.shape
+        h_eps = (self.dmp.basis @ eps.reshape(n * dim, b).T).reshape(-1, n, dim)
+        if self.control_weight > 0:
+            r += self._control_cost(omega, h_eps, a)
+        return rollout, r, h_eps
+
+    def _control_cost(self, omega, h_eps, a) -> np.ndarray:
+        # With R_d = r diag((c_j a_d)^2) and R^-1 proportional to diag(c_j^-2):
+        #   w^T R w + 2 w^T R M e + e^T M^T R M e
+        # = r a_d^2 (sum_j c_j^2 w_j^2 + ((2 h.w + h.e)(h.e)) / q),  q = h^T diag(c^-2) h
+        a2 = 0.5 * self.control_weight * a * a
+        ww = np.sum(self.dmp.centers**2 * omega**2, axis=1) @ a2  # scalar
+        hw = self.dmp.basis @ omega.T  # (N, dim)
+        per_step = ((2.0 * hw[:, None, :] + h_eps) * h_eps) @ a2  # (N, n)
+        return (ww + per_step / self._q[:, None]).T  # (n, N)
+
+    def delta(self, h_eps: np.ndarray, eps_goal: np.ndarray, P: np.ndarray):
+        """The parameter change of eqs. (13)-(14) from the rollouts' probabilities.
+
+        Parameters
+        ----------
+        h_eps : ndarray, shape (n_steps, n, dim)
+            ``h_t^T eps_k`` (from :meth:`evaluate`).
+        eps_goal : ndarray, shape (n, dim)
+        P : ndarray, shape (n, n_steps)
+
+        Returns
+        -------
+        d_omega : ndarray, shape (dim, n_basis)
+        d_goal : ndarray, shape (dim,)
+        """
+        # M_t eps_k = R^-1 h_t (h_t^T eps_k) / q_t; weight by P_{t,k}, sum over k (eq. 13),
+        # then the (N - i) w_{j,i} average of eq. (14) as one matrix product
+        y = np.einsum("tk,tkd->td", P.T, h_eps) / self._q[:, None]  # (N, dim)
+        d_omega = (self._update_matrix @ y).T
+        d_goal = P[:, 0] @ eps_goal if self.learn_goal else np.zeros(eps_goal.shape[1])
+        return d_omega, d_goal
+
+    def update(
+        self,
+        omega: np.ndarray,
+        goal: np.ndarray,
+        sigma: float,
+        goal_sigma: float,
+        a: np.ndarray,
+        rng: np.random.Generator,
+        reuse: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Update:
+        """One update of Algorithm 1: sample, roll out in one batch, weigh, move.
+
+        Parameters
+        ----------
+        omega : ndarray, shape (dim, n_basis)
+        goal : ndarray, shape (dim,)
+        sigma, goal_sigma : float
+            Exploration of this update (forcing term and goal, metres).
+        a : ndarray, shape (dim,)
+            Forcing factor.
+        rng : numpy.random.Generator
+        reuse : (theta, goal) of shapes (n_reuse, dim, n_basis), (n_reuse, dim), optional
+            Rollouts kept from the previous update.
+
+        Returns
+        -------
+        Update
+        """
+        eps, eps_goal = self.sample(sigma, goal_sigma, a, rng)
+        if reuse is not None:
+            eps[: self.n_reuse] = reuse[0] - omega
+            eps_goal[: self.n_reuse] = reuse[1] - goal
+        # the noise-free rollout rides in the same batch, as row 0
+        dim, b = omega.shape
+        eps_all = np.concatenate([np.zeros((1, dim, b)), eps])
+        eps_goal_all = np.concatenate([np.zeros((1, dim)), eps_goal])
+        rollout, r, h_eps = self.evaluate(omega, goal, eps_all, eps_goal_all, a)
+        S = cost_to_go(r)
+        P = probabilities(S[1:], self.lam)
+        d_omega, d_goal = self.delta(h_eps[:, 1:], eps_goal, P)
+        kept = None
+        if self.n_reuse:
+            best = np.argsort(S[1:, 0])[: self.n_reuse]
+            kept = (omega + eps[best], goal + eps_goal[best])
+        return Update(omega + d_omega, goal + d_goal, rollout, S, P, kept)
+
+    # -- a learning run -----------------------------------------------------------------
+    def run(
+        self,
+        omega: np.ndarray,
+        goal: np.ndarray,
+        n_updates: int,
+        *,
+        seed: int | np.random.Generator = 0,
+        snapshots=(),
+        tol: float | None = None,
+        window: int = 20,
+        convergence_tol: float = 0.05,
+    ) -> LearningResult:
+        """Learn for ``n_updates`` updates (fewer if the cost has converged).
+
+        Parameters
+        ----------
+        omega : ndarray, shape (dim, n_basis)
+            Initial shape parameters.
+        goal : ndarray, shape (dim,)
+            Initial goal.
+        n_updates : int
+            Most updates.
+        seed : int or numpy.random.Generator
+            Every draw of the run comes from this one generator.
+        snapshots : sequence of int
+            Updates whose rollouts are kept (negative counts from the end).
+        tol : float, optional
+            Stop when the mean cost's relative range over the last ``window``
+            updates falls below ``tol`` (Algorithm 1's "stop after cost
+            convergence"); ``None`` runs all updates.
+        convergence_tol : float
+            Relative band around the final cost that defines ``converged_at``.
+
+        Returns
+        -------
+        LearningResult
+        """
+        if n_updates < 1:
+            raise ValueError(f"n_updates must be >= 1, got {n_updates}")
+        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        omega = np.array(omega, dtype=float)
+        goal = np.array(goal, dtype=float)
+        a = self._scale(goal)
+        snap = {u % n_updates for u in snapshots}
+        costs, spreads, noises, kept, kept_means, kept_at = [], [], [], [], [], []
+        reuse = None
+        for u in range(n_updates):
+            decay = self.noise_decay**u
+            step = self.update(
+                omega, goal, self.noise * decay, self.goal_noise * decay, a, rng, reuse
+            )
+            omega, goal, reuse = step.omega, step.goal, step.reuse
+            X = step.rollout.X
+            costs.append(step.cost_to_go[0, 0])
+            noises.append(self.noise * decay)
+            dev = X[1:] - X[0]
+            spreads.append(np.sqrt(np.einsum("ktd,ktd->", dev, dev) / (dev.size / dev.shape[-1])))
+            if u in snap:
+                kept.append(np.array(X[1:]))
+                kept_means.append(np.array(X[0]))
+                kept_at.append(u)
+            if tol is not None and u + 1 >= window:
+                last = np.asarray(costs[-window:])
+                if (last.max() - last.min()) <= tol * abs(last.mean()):
+                    break
+        dim = len(goal)
+        zero = (np.zeros((1, dim, self.dmp.n_basis)), np.zeros((1, dim)))
+        final, r, _ = self.evaluate(omega, goal, *zero, a)
+        final_cost = float(cost_to_go(r)[0, 0])
+        cost = np.asarray(costs)
+        outside = np.flatnonzero(np.abs(cost - final_cost) > convergence_tol * abs(final_cost))
+        converged_at = int(outside[-1] + 1) if len(outside) else 0
+        shape = (0, self.n_rollouts, self.dmp.n_steps, dim)
+        return LearningResult(
+            cost=cost,
+            spread=np.asarray(spreads),
+            noise=np.asarray(noises),
+            snapshot_updates=np.asarray(kept_at, dtype=int),
+            samples=np.stack(kept) if kept else np.zeros(shape),
+            means=np.stack(kept_means) if kept else np.zeros(shape[:1] + shape[2:]),
+            trajectory=np.array(final.X[0]),
+            omega=omega,
+            goal=goal,
+            converged_at=converged_at,
+            extras={"final_cost": final_cost},
+        )

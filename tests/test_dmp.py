@@ -1,0 +1,146 @@
+"""The DMP of eq. (1): basis, batch rollout against a plain Euler loop, imitation, eq. (2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rcmskill import demos, paper
+from rcmskill.dmp import DMP, integrate, reproduce_attractors
+
+
+def euler_loop(dmp: DMP, omega, goal, x0, scale):
+    """Eq. (1) by explicit Euler, one rollout and one step at a time."""
+    n_steps = dmp.n_steps
+    X, V, A = (np.zeros((len(omega), n_steps, len(x0[0]))) for _ in range(3))
+    for k in range(len(omega)):
+        x, v = x0[k].copy(), np.zeros_like(x0[k])
+        for t in range(n_steps):
+            s = np.exp(-dmp.alpha_s * dmp.dt * t)
+            psi = np.exp(-((s - dmp.centers) ** 2) / (2 * dmp.widths))
+            h = psi * s / psi.sum()
+            f = (omega[k] @ h) * scale[k]
+            a = dmp.k_p * (goal[k] - x) - dmp.k_v * v + f
+            X[k, t], V[k, t], A[k, t] = x, v, a
+            x, v = x + dmp.dt * v, v + dmp.dt * a
+    return X, V, A
+
+
+def test_phase_and_basis_follow_eq_1():
+    dmp = DMP(20, n_steps=1000)
+    assert dmp.phase[0] == 1.0
+    np.testing.assert_allclose(dmp.phase[-1], np.exp(-0.01 * 999))
+    act = dmp.activations()
+    np.testing.assert_allclose(act.sum(axis=1), 1.0)
+    # each basis function peaks near its own centre, in order
+    assert np.all(np.diff(np.argmax(act, axis=0)) > 0)
+    np.testing.assert_allclose(dmp.basis, act * dmp.phase[:, None])
+
+
+@pytest.mark.parametrize("scaling", ["none", "goal"])
+def test_batch_rollout_equals_a_plain_euler_loop(scaling):
+    rng = np.random.default_rng(0)
+    dmp = DMP(15, n_steps=300, scaling=scaling)
+    omega = rng.normal(size=(4, 3, 15))
+    goal = rng.normal(size=(4, 3))
+    x0 = rng.normal(size=(4, 3))
+    r = dmp.rollout(omega, goal, x0)
+    X, V, A = euler_loop(dmp, omega, goal, x0, dmp.scale(x0, goal))
+    for ours, ref in ((r.X, X), (r.V, V), (r.A, A)):
+        assert ours.shape == (4, 300, 3)
+        np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-9)
+
+
+def test_integrate_equals_euler_for_any_input():
+    rng = np.random.default_rng(1)
+    u = rng.normal(size=(2, 50, 2))
+    x0, v0 = rng.normal(size=(2, 2)), rng.normal(size=(2, 2))
+    r = integrate(x0, u, k_p=0.5, k_v=1.0, dt=0.7, v0=v0)
+    x, v = x0.copy(), v0.copy()
+    for t in range(50):
+        a = u[:, t] - 0.5 * x - 1.0 * v
+        np.testing.assert_allclose(r.X[:, t], x, atol=1e-12)
+        np.testing.assert_allclose(r.A[:, t], a, atol=1e-12)
+        x, v = x + 0.7 * v, v + 0.7 * a
+
+
+def test_rollouts_converge_to_the_goal_and_moving_the_goal_moves_the_end():
+    rng = np.random.default_rng(2)
+    dmp = DMP()
+    omega = rng.normal(size=(5, 3, dmp.n_basis))
+    goal = rng.normal(size=(5, 3))
+    r = dmp.rollout(omega, goal, np.zeros(3))
+    np.testing.assert_allclose(r.X[:, -1], goal, atol=1e-3)
+    assert np.all(np.abs(r.V[:, -1]) < 1e-4)
+    moved = dmp.rollout(omega, goal + [0.1, -0.2, 0.05], np.zeros(3))
+    np.testing.assert_allclose(
+        moved.X[:, -1] - r.X[:, -1], np.tile([0.1, -0.2, 0.05], (5, 1)), atol=1e-3
+    )
+
+
+def test_forcing_targets_reproduce_a_demonstration_exactly():
+    X = demos.synthesize(n_demos=1, seed=3)
+    dmp = DMP()
+    F = dmp.forcing_targets(X)
+    v0 = X[:, 1] - X[:, 0]
+    u = dmp.k_p * X[:, -1][:, None, :] + F
+    r = integrate(X[:, 0], u, k_p=dmp.k_p, k_v=dmp.k_v, v0=v0)
+    np.testing.assert_allclose(r.X, X, atol=1e-12)
+
+
+@pytest.mark.parametrize("scaling", ["none", "goal"])
+def test_omega_learned_from_one_demonstration_reproduces_it_within_1_mm(scaling):
+    X = demos.synthesize(seed=4)
+    dmp = DMP(scaling=scaling)
+    for demo in X:
+        omega = dmp.imitate(demo)
+        r = dmp.rollout(omega, demo[-1], demo[0])
+        assert np.linalg.norm(r.X[0] - demo, axis=-1).max() < 1e-3
+
+
+def test_goal_scaling_generalises_a_shape_to_a_new_goal():
+    dmp = DMP(scaling="goal")
+    X = demos.synthesize(n_demos=1, seed=5, start_radius=0.0)[0]
+    omega = dmp.imitate(X)
+    far = dmp.rollout(omega, X[-1] + [0.0, 0.0, -0.05], X[0])
+    # the movement stretches along z: start kept, end moved, shape scaled
+    np.testing.assert_allclose(far.X[0, 0], X[0], atol=1e-12)
+    assert abs(far.X[0, -1, 2] - (X[-1, 2] - 0.05)) < 1e-3
+
+
+def test_fit_forcing_recovers_weights_from_their_own_forcing_term():
+    rng = np.random.default_rng(6)
+    dmp = DMP(12, n_steps=400)
+    omega = rng.normal(size=(2, 12))
+    F = dmp.forcing(omega[None], np.ones((1, 2)))[0]
+    np.testing.assert_allclose(dmp.fit_forcing(F, np.ones(2)), omega, rtol=1e-6, atol=1e-6)
+
+
+def test_mixture_of_attractors_tracks_its_attractor_from_any_start():
+    dmp = DMP(n_steps=500)
+    t = np.arange(500)
+    attractor = np.stack([np.cos(t / 100), np.sin(t / 100), t / 500], axis=1)
+    starts = np.random.default_rng(7).normal(size=(6, 3))
+    r = reproduce_attractors(dmp, attractor, starts)
+    np.testing.assert_allclose(r.X[:, 0], starts)
+    assert np.abs(r.X[:, 100:] - attractor[100:]).max() < 0.02  # lag of about K_v / K_p samples
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"n_basis": 0}, "n_basis"),
+        ({"alpha_s": -1.0}, "alpha_s"),
+        ({"dt": 3.0}, "unstable"),
+        ({"scaling": "weird"}, "scaling"),
+        ({"k_p": 0.0}, "k_p"),
+    ],
+)
+def test_bad_settings_are_refused_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        DMP(**kwargs)
+
+
+def test_rollout_checks_omega_shape():
+    with pytest.raises(ValueError, match="omega"):
+        DMP(10).rollout(np.zeros((3, 9)), paper.default_goal(), paper.default_start())
