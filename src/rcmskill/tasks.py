@@ -27,6 +27,13 @@ __all__ = ["check_reach", "make_cost", "new_rcm", "original_rcm"]
 
 RCM_COSTS = ("via", "per_step")
 
+#: PI2 settings of the original-RCM task (Fig. 6): a small, slowly decaying exploration,
+#: since the task is to settle back onto the demonstrated path. The goal is not explored
+#: by default: a goal perturbation translates the whole path of this stiff DMP (README).
+ORIGINAL_PI2 = {"noise": 0.003, "noise_decay": 0.995, "learn_goal": False, "goal_noise": 3e-4}
+#: PI2 settings of the new-RCM task (Figs. 7-9): the path must move some 9 cm.
+NEW_PI2 = {"noise": 0.02, "noise_decay": 0.99, "learn_goal": False, "goal_noise": 3e-4}
+
 
 def check_reach(point, name: str, reach: float = paper.REACH) -> np.ndarray:
     """Refuse a point the robot cannot reach.
@@ -125,9 +132,9 @@ def original_rcm(
     terminal_weight: float = 1e9,
     disturbance: float = 0.01,
     goal_disturbance: float = 0.01,
-    n_updates: int = 300,
+    n_updates: int = 600,
     seed: int | np.random.Generator = 0,
-    snapshots=(0, 10, 30, -1),
+    snapshots=(0, 10, 30, 100, -1),
     tol: float | None = None,
     sample_time: float = 1.0 / paper.RATE_HZ,
     reach: float = paper.REACH,
@@ -155,7 +162,8 @@ def original_rcm(
         disturbance and then every exploration.
     sample_time, reach : float
     **pi2
-        Settings of :class:`rcmskill.pi2.PI2` (``noise``, ``n_rollouts``, ...).
+        Settings of :class:`rcmskill.pi2.PI2` (``noise``, ``n_rollouts``, ...), over
+        :data:`ORIGINAL_PI2`.
 
     Returns
     -------
@@ -174,7 +182,7 @@ def original_rcm(
     cost = make_cost(
         x0, goal, eta1=eta1, eta2=eta2, terminal_weight=terminal_weight, sample_time=sample_time
     )
-    pi2 = {"learn_goal": True, "goal_noise": goal_disturbance, "scale": a, **pi2}
+    pi2 = {**ORIGINAL_PI2, "scale": a, **pi2}
     result = _learn(skill, x0, goal, omega0, goal0, cost, n_updates, pi2, rng, snapshots, tol)
     result.extras.update(omega0=omega0, goal0=goal0)
     return result
@@ -191,7 +199,7 @@ def new_rcm(
     eta3: float = paper.ETA[2],
     rcm_cost: str = "via",
     terminal_weight: float = 1e9,
-    n_updates: int = 300,
+    n_updates: int = 400,
     seed: int | np.random.Generator = 0,
     snapshots=(0, 10, 30, 100, -1),
     tol: float | None = None,
@@ -212,8 +220,8 @@ def new_rcm(
     rcm_cost : {"via", "per_step"}
         Reading of the eta_3 term.
     n_updates, seed, snapshots, tol, sample_time, reach, **pi2
-        As in :func:`original_rcm`; the goal is not learned unless
-        ``learn_goal=True`` is passed.
+        As in :func:`original_rcm`, over :data:`NEW_PI2`; the goal is not learned
+        unless ``learn_goal=True`` is passed.
 
     Returns
     -------
@@ -232,5 +240,5 @@ def new_rcm(
         terminal_weight=terminal_weight,
         sample_time=sample_time,
     )
-    pi2 = {"learn_goal": False, "scale": skill.dmp.scale(x0, goal), **pi2}
+    pi2 = {**NEW_PI2, "scale": skill.dmp.scale(x0, goal), **pi2}
     return _learn(skill, x0, goal, skill.omega, goal, cost, n_updates, pi2, seed, snapshots, tol)
