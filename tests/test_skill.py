@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from rcmskill import paper
 from rcmskill.geometry import closest_approach
@@ -37,11 +38,12 @@ def test_the_dmp_learned_from_the_gmr_passes_the_rcm_and_ends_at_the_goal(skill)
     assert np.linalg.norm(np.diff(r.X[0, :50], axis=0), axis=1).max() < 5e-4
 
 
-def test_fig3_reproductions_from_20_random_starts(skill, demonstrations):
+@pytest.mark.parametrize("k_p", [1.0, 1e-3])  # the DMP's stiffness, and Fig. 3's
+def test_fig3_reproductions_from_20_random_starts(skill, demonstrations, k_p):
     rng = np.random.default_rng(0)
     lo, hi = demonstrations[:, 0].min(axis=0), demonstrations[:, 0].max(axis=0)
     starts = rng.uniform(lo, hi, size=(20, 3))
-    r = skill.reproduce(starts)
+    r = skill.reproduce(starts, k_p=k_p)
     np.testing.assert_allclose(r.X[:, 0], starts)
     d, _ = closest_approach(r.X, paper.P_RCM)
     assert np.all(d < 1e-3), d

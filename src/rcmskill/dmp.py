@@ -406,13 +406,17 @@ class DMP:
         return X
 
 
-def reproduce_attractors(dmp: DMP, attractor: np.ndarray, x0: np.ndarray) -> Rollout:
+def reproduce_attractors(
+    dmp: DMP, attractor: np.ndarray, x0: np.ndarray, k_p: float | None = None
+) -> Rollout:
     """Mixture-of-attractors reproduction of eq. (2), from any start.
 
-    With every component's gains equal to the DMP's, eq. (2) is
-    ``A = K_p (xhat(s_t) - X) - K_v V`` where ``xhat = sum_k h_k xhat_k`` is the
-    GMR position along the phase (eqs. 8-10), so the reproduction follows the
-    demonstrations' regression from wherever it starts.
+    With every component's gains equal (``K_k^p = k_p``, ``K_k^v = sqrt(2 k_p)``),
+    eq. (2) is ``A = k_p (xhat(s_t) - X) - K_v V`` where ``xhat = sum_k h_k xhat_k``
+    is the GMR position along the phase (eqs. 8-10), so the reproduction follows
+    the demonstrations' regression from wherever it starts. The paper gives no
+    value for ``K_k^p``; with the DMP's ``K_p = 1`` a reproduction joins the
+    regression within ten samples.
 
     Parameters
     ----------
@@ -422,6 +426,9 @@ def reproduce_attractors(dmp: DMP, attractor: np.ndarray, x0: np.ndarray) -> Rol
         The GMR position ``xhat(s_t)``.
     x0 : ndarray, shape (n, dim)
         Starts.
+    k_p : float, optional
+        ``K_k^p``, per sample^2; default the DMP's ``k_p`` (``K_k^v`` follows as
+        ``sqrt(2 k_p)``, damping ratio 0.707).
 
     Returns
     -------
@@ -434,5 +441,9 @@ def reproduce_attractors(dmp: DMP, attractor: np.ndarray, x0: np.ndarray) -> Rol
         raise ValueError(
             f"attractor must have shape ({dmp.n_steps}, {x0.shape[1]}), got {attractor.shape}"
         )
-    u = np.broadcast_to(dmp.k_p * attractor, (x0.shape[0], *attractor.shape))
-    return integrate(x0, u, k_p=dmp.k_p, k_v=dmp.k_v, dt=dmp.dt)
+    k_p = dmp.k_p if k_p is None else float(k_p)
+    k_v = dmp.k_v if k_p == dmp.k_p else float(np.sqrt(2.0 * k_p))
+    if not k_p > 0:
+        raise ValueError(f"k_p must be > 0, got {k_p}")
+    u = np.broadcast_to(k_p * attractor, (x0.shape[0], *attractor.shape))
+    return integrate(x0, u, k_p=k_p, k_v=k_v, dt=dmp.dt)

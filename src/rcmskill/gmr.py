@@ -54,6 +54,7 @@ def fit_gmm(
     tol: float = 1e-4,
     max_iter: int = 500,
     reg_covar: float = 1e-6,
+    init: str = "kmeans",
     seed: int | np.random.Generator = 0,
 ) -> MixtureFit:
     """Fit a full-covariance GMM by EM.
@@ -76,6 +77,13 @@ def fit_gmm(
         Most EM iterations.
     reg_covar : float
         Added to the diagonal of the standardised covariances.
+    init : {"kmeans", "time"}
+        ``"kmeans"``: scikit-learn's k-means initialisation. ``"time"``: the
+        samples sorted by the first feature (the time step) and cut into ``K``
+        equal bins, each bin's mean and covariance the start of one component
+        (the time-based initialisation usual for trajectory GMMs): the
+        components then tile the movement in time instead of splitting the
+        demonstrations from one another.
     seed : int or numpy.random.Generator
         Seeds k-means initialisation.
 
@@ -94,6 +102,18 @@ def fit_gmm(
         seed = int(seed.integers(2**31 - 1))
     mean, sd = data.mean(axis=0), data.std(axis=0)
     sd = np.where(sd > 0, sd, 1.0)
+    z = (data - mean) / sd
+    start = {}
+    if init == "time":
+        bins = np.array_split(z[np.argsort(z[:, 0], kind="stable")], n_components)
+        cov = np.stack([np.cov(b, rowvar=False) + reg_covar * np.eye(z.shape[1]) for b in bins])
+        start = {
+            "weights_init": np.array([len(b) for b in bins], dtype=float) / len(z),
+            "means_init": np.stack([b.mean(axis=0) for b in bins]),
+            "precisions_init": np.linalg.inv(cov),
+        }
+    elif init != "kmeans":
+        raise ValueError(f"init must be 'kmeans' or 'time', got {init!r}")
     gm = GaussianMixture(
         n_components,
         covariance_type="full",
@@ -101,8 +121,9 @@ def fit_gmm(
         max_iter=max_iter,
         reg_covar=reg_covar,
         random_state=seed,
-    ).fit((data - mean) / sd)
-    log_likelihood = gm.score((data - mean) / sd) - np.sum(np.log(sd))
+        **start,
+    ).fit(z)
+    log_likelihood = gm.score(z) - np.sum(np.log(sd))
     return MixtureFit(
         priors=gm.weights_.copy(),
         means=gm.means_ * sd + mean,

@@ -36,14 +36,14 @@ class Skill:
         The goal ``g`` the forcing targets were read against.
     forcing : MixtureFit
         GMM on ``(t, F)``, features ``1 + dim``.
-    position : MixtureFit
+    position : MixtureFit or None
         GMM on ``(t, X)``.
     forcing_mean : ndarray, shape (n_steps, dim)
         GMR mean of ``F / a`` at every step (eq. 10); ``a = 1`` with the default
         ``scaling="none"``, so this is the forcing term in metres.
     forcing_cov : ndarray, shape (n_steps, dim, dim)
         GMR covariance of ``F`` at every step (eq. 10 or the exact one).
-    position_mean : ndarray, shape (n_steps, dim)
+    position_mean : ndarray, shape (n_steps, dim), or None
         GMR mean of ``X``: the attractor path of eq. (2).
     omega : ndarray, shape (dim, n_basis)
         DMP weights fitted to ``forcing_mean``.
@@ -56,10 +56,10 @@ class Skill:
     dmp: DMP
     goal: np.ndarray
     forcing: MixtureFit
-    position: MixtureFit
+    position: MixtureFit | None
     forcing_mean: np.ndarray
     forcing_cov: np.ndarray
-    position_mean: np.ndarray
+    position_mean: np.ndarray | None
     omega: np.ndarray
 
     start: np.ndarray
@@ -73,9 +73,14 @@ class Skill:
         """The regression of ``F`` on ``t``."""
         return self.forcing.gmr([0])
 
-    def reproduce(self, x0: np.ndarray) -> Rollout:
-        """Eq. (2) reproductions from starts ``x0`` of shape (n, dim): arrays (n, n_steps, dim)."""
-        return reproduce_attractors(self.dmp, self.position_mean, x0)
+    def reproduce(self, x0: np.ndarray, k_p: float | None = None) -> Rollout:
+        """Eq. (2) reproductions from starts ``x0`` of shape (n, dim): arrays (n, n_steps, dim).
+
+        ``k_p`` is the attractors' stiffness ``K_k^p`` (default the DMP's).
+        """
+        if self.position_mean is None:
+            raise ValueError("this skill was learned with position=False: no attractor path")
+        return reproduce_attractors(self.dmp, self.position_mean, x0, k_p)
 
     def rollout(self, x0: np.ndarray, goal: np.ndarray | None = None) -> Rollout:
         """The DMP of eq. (1) with the learned ``omega`` from ``x0`` (dim,) to ``goal``."""
@@ -92,6 +97,8 @@ def learn_skill(
     max_iter: int = 500,
     reg_covar: float = 1e-6,
     covariance: str = "paper",
+    init: str = "time",
+    position: bool = True,
     seed: int | np.random.Generator = 0,
 ) -> Skill:
     """Learn the skill from demonstrations.
@@ -109,6 +116,11 @@ def learn_skill(
         EM settings (see :func:`rcmskill.gmr.fit_gmm`).
     covariance : {"paper", "exact"}
         GMR covariance of eq. (10) or the law of total variance.
+    init : {"time", "kmeans"}
+        EM initialisation (:func:`rcmskill.gmr.fit_gmm`).
+    position : bool
+        Also fit the position GMM of eq. (2) (``position`` and ``position_mean``
+        are None without it).
     seed : int or numpy.random.Generator
         Seeds both EM initialisations (one generator, drawn in turn).
 
@@ -126,13 +138,15 @@ def learn_skill(
     # the shape each demonstration needs, per unit of its own factor a (eq. 1)
     F = dmp.forcing_targets(demos, np.broadcast_to(goal, (n, dim)))
     F = F / dmp.scale(demos[:, 0], goal)[:, None, :]
-    em = {"tol": tol, "max_iter": max_iter, "reg_covar": reg_covar}
+    em = {"tol": tol, "max_iter": max_iter, "reg_covar": reg_covar, "init": init}
     forcing = fit_gmm(np.hstack([t, F.reshape(-1, dim)]), n_components, seed=rng, **em)
-    position = fit_gmm(np.hstack([t, demos.reshape(-1, dim)]), n_components, seed=rng, **em)
     query = t[:n_steps]
     f_mean, f_cov = forcing.gmr([0]).predict(query, covariance=covariance)
-    x_mean, _ = position.gmr([0]).predict(query)
+    fit_x, x_mean = None, None
+    if position:
+        fit_x = fit_gmm(np.hstack([t, demos.reshape(-1, dim)]), n_components, seed=rng, **em)
+        x_mean = fit_x.gmr([0]).predict(query)[0]
     omega = dmp.fit_forcing(f_mean, np.ones(dim))
     a0 = dmp.scale(demos[:, 0].mean(axis=0), goal)
     start = goal + dmp.forcing(omega[None], a0[None])[0, 0] / dmp.k_p
-    return Skill(dmp, goal, forcing, position, f_mean, f_cov, x_mean, omega, start)
+    return Skill(dmp, goal, forcing, fit_x, f_mean, f_cov, x_mean, omega, start)

@@ -1,0 +1,3 @@
+# The synthetic hands-on demonstrator (METHOD.md, "Demonstrations").
+defaults:
+  - synthetic_schema

@@ -1,0 +1,3 @@
+# @package _global_
+# The paper's values: every default of the schemas as it is.
+profile: paper

@@ -1,0 +1,318 @@
+"""The paper's figures: one shared style and one function per figure.
+
+Every function takes arrays (positions in metres, base frame) and returns a
+:class:`matplotlib.figure.Figure`; plots show millimetres relative to the RCM
+where that reads better, with units on every axis.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+import matplotlib.pyplot as plt
+import numpy as np
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+from .scene import phantom_boxes
+
+__all__ = [
+    "STYLE",
+    "cost_by_iteration",
+    "demonstrations_3d",
+    "forcing_regression",
+    "gmm_basis",
+    "learning_process",
+    "last_samples",
+    "reproductions_3d",
+    "style",
+]
+
+#: The one style of every figure.
+STYLE = {
+    "figure.dpi": 110,
+    "savefig.dpi": 150,
+    "savefig.bbox": "tight",
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "lines.linewidth": 1.2,
+}
+RCM_COLOUR, NEW_RCM_COLOUR, GOAL_COLOUR = "tab:red", "tab:purple", "tab:green"
+
+
+@contextmanager
+def style():
+    """Apply :data:`STYLE` inside a ``with`` block."""
+    with plt.rc_context(STYLE):
+        yield
+
+
+def _box_faces(lo, hi):
+    x = [[lo[0], hi[0]][i] for i in (0, 1, 1, 0)]
+    y = [[lo[1], hi[1]][i] for i in (0, 0, 1, 1)]
+    bottom = [(x[i], y[i], lo[2]) for i in range(4)]
+    top = [(x[i], y[i], hi[2]) for i in range(4)]
+    sides = [[bottom[i], bottom[(i + 1) % 4], top[(i + 1) % 4], top[i]] for i in range(4)]
+    return [bottom, top, *sides]
+
+
+def _phantom(ax, rcm, goal, alpha=0.12):
+    lo, hi = phantom_boxes(rcm, goal)
+    faces = [f for a, b in zip(lo, hi, strict=True) for f in _box_faces(a, b)]
+    ax.add_collection3d(
+        Poly3DCollection(faces, facecolor="tan", edgecolor="sienna", linewidth=0.2, alpha=alpha)
+    )
+
+
+def _points(ax, rcm, goal, new_rcm=None):
+    ax.scatter(*rcm, color=RCM_COLOUR, s=30, depthshade=False, label="P_RCM (incision)", zorder=5)
+    if new_rcm is not None:
+        ax.scatter(
+            *new_rcm,
+            color=NEW_RCM_COLOUR,
+            s=30,
+            depthshade=False,
+            marker="D",
+            label="P_RCM new",
+            zorder=5,
+        )
+    ax.scatter(
+        *goal, color=GOAL_COLOUR, s=30, marker="*", depthshade=False, label="goal g", zorder=5
+    )
+
+
+def _axes3d(fig, pos=111, view=(18, -60)):
+    ax = fig.add_subplot(pos, projection="3d")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.view_init(*view)
+    return ax
+
+
+def _equal(ax, P):
+    P = np.asarray(P).reshape(-1, 3)
+    mid, half = (P.max(0) + P.min(0)) / 2, (P.max(0) - P.min(0)).max() / 2 * 1.05
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(max(mid[2] - half, 0.0), mid[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+
+
+def demonstrations_3d(X, rcm, goal):
+    """Fig. 2: the demonstrations in 3-D with the phantom and the incision.
+
+    X : ndarray, shape (n_demos, n_samples, 3).
+    """
+    with style():
+        fig = plt.figure(figsize=(5.5, 5.0))
+        ax = _axes3d(fig)
+        _phantom(ax, rcm, goal)
+        for i, demo in enumerate(X):
+            ax.plot(*demo.T, lw=1.0, label=f"demonstration {i + 1}")
+            ax.scatter(*demo[0], s=8, color="k")
+        _points(ax, rcm, goal)
+        _equal(ax, np.concatenate([X.reshape(-1, 3), phantom_boxes(rcm, goal)[1]]))
+        ax.set_title(f"Fig. 2: {len(X)} hands-on demonstrations of the puncture")
+        ax.legend(loc="upper left", ncol=2, fontsize=6)
+    return fig
+
+
+def reproductions_3d(X, R, rcm, goal):
+    """Fig. 3: reproductions from random starts (colour) and the demonstrations (black).
+
+    X : ndarray, shape (n_demos, n_samples, 3); R : ndarray, shape (n, n_samples, 3).
+    """
+    with style():
+        fig = plt.figure(figsize=(10.0, 4.6))
+        ax = _axes3d(fig, 121)
+        for demo in X:
+            ax.plot(*demo.T, color="k", lw=0.8)
+        colours = plt.cm.viridis(np.linspace(0, 1, len(R)))
+        for r, c in zip(R, colours, strict=True):
+            ax.plot(*r.T, color=c, lw=0.8, alpha=0.9)
+            ax.scatter(*r[0], color=c, s=6)
+        _points(ax, rcm, goal)
+        _equal(ax, np.concatenate([X, R]))
+        ax.set_title("Fig. 3: reproductions from random starts (eq. 2)")
+        ax.legend(loc="upper left")
+        ax2 = fig.add_subplot(122)
+        for demo in X:
+            ax2.plot(1e3 * (demo[:, 0] - rcm[0]), 1e3 * (demo[:, 2] - rcm[2]), color="k", lw=0.8)
+        for r, c in zip(R, colours, strict=True):
+            ax2.plot(1e3 * (r[:, 0] - rcm[0]), 1e3 * (r[:, 2] - rcm[2]), color=c, lw=0.8)
+        ax2.plot(0, 0, "o", color=RCM_COLOUR, label="P_RCM")
+        ax2.plot(
+            1e3 * (goal[0] - rcm[0]),
+            1e3 * (goal[2] - rcm[2]),
+            "*",
+            color=GOAL_COLOUR,
+            ms=10,
+            label="goal",
+        )
+        ax2.axhline(0.0, color="sienna", lw=3, alpha=0.3, label="abdominal wall")
+        ax2.set_xlabel("x - x_RCM (mm)")
+        ax2.set_ylabel("z - z_RCM (mm)")
+        ax2.set_title("side view (x-z), black: demonstrations")
+        ax2.set_aspect("equal", adjustable="datalim")
+        ax2.legend(loc="upper right")
+    return fig
+
+
+def gmm_basis(t, h, phase):
+    """Fig. 4: the GMM activations ``h_k`` of eq. (9) along the movement.
+
+    t : ndarray, shape (n,) time steps; h : ndarray, shape (n, K); phase : shape (n,).
+    """
+    with style():
+        fig, ax = plt.subplots(figsize=(6.5, 3.4))
+        for k in range(h.shape[1]):
+            ax.plot(t, h[:, k], label=f"h_{k + 1}")
+        ax.set_xlabel("time step t (samples)")
+        ax.set_ylabel("activation h_k(t)")
+        ax.set_ylim(-0.02, 1.05)
+        ticks = np.linspace(t[0], t[-1], 6)
+        top = ax.secondary_xaxis("top", functions=(lambda x: x, lambda x: x))
+        top.set_xticks(ticks)
+        top.set_xticklabels([f"{np.interp(v, t, phase):.2g}" for v in ticks])
+        top.set_xlabel("phase s = exp(-alpha_s t)")
+        ax.set_title(f"Fig. 4: basis functions of the K = {h.shape[1]} component GMM", pad=28)
+        ax.legend(ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=7)
+    return fig
+
+
+def forcing_regression(t, F, mean, sd):
+    """Fig. 5: the demonstrations' forcing term, the GMR mean and its 2-sigma band.
+
+    t : shape (n,); F : shape (n_demos, n, 3); mean, sd : shape (n, 3), metres.
+    """
+    with style():
+        fig, axes = plt.subplots(3, 1, figsize=(6.5, 6.4), sharex=True)
+        for d, ax in enumerate(axes):
+            for i, f in enumerate(F):
+                ax.plot(
+                    t,
+                    1e3 * f[:, d],
+                    color="k",
+                    lw=0.6,
+                    alpha=0.6,
+                    label="demonstrations" if i == 0 else None,
+                )
+            ax.fill_between(
+                t,
+                1e3 * (mean[:, d] - 2 * sd[:, d]),
+                1e3 * (mean[:, d] + 2 * sd[:, d]),
+                color="tab:blue",
+                alpha=0.3,
+                label="GMR mean +- 2 sigma",
+            )
+            ax.plot(t, 1e3 * mean[:, d], color="tab:blue", lw=1.5, label="GMR mean")
+            ax.set_ylabel(f"F_{'xyz'[d]} (mm)")
+        axes[0].legend(loc="upper right")
+        axes[-1].set_xlabel("time step t (samples)")
+        axes[0].set_title("Fig. 5: GMR of the forcing term F (eqs. 8-10)")
+    return fig
+
+
+def _side(ax, P, rcm, **kw):
+    ax.plot(1e3 * (P[..., 0] - rcm[0]).T, 1e3 * (P[..., 2] - rcm[2]).T, **kw)
+
+
+def learning_process(samples, means, updates, demos, rcm, goal, new_rcm=None, title=""):
+    """Figs. 6 and 7: the rollouts at chosen updates, in 3-D and from the side.
+
+    samples : shape (n_snap, K, n, 3); means : shape (n_snap, n, 3); updates : shape (n_snap,).
+    """
+    target = rcm if new_rcm is None else new_rcm
+    with style():
+        fig = plt.figure(figsize=(11.0, 4.8))
+        ax = _axes3d(fig, 121)
+        colours = plt.cm.plasma(np.linspace(0.0, 0.85, len(updates)))
+        for d in demos:
+            ax.plot(*d.T, color="0.6", lw=0.6)
+        for S, m, u, c in zip(samples, means, updates, colours, strict=True):
+            for s in S:
+                ax.plot(*s.T, color=c, lw=0.4, alpha=0.5)
+            ax.plot(*m.T, color=c, lw=1.6, label=f"update {u + 1}")
+        _points(ax, rcm, goal, new_rcm)
+        _equal(ax, np.concatenate([samples.reshape(-1, 3), demos.reshape(-1, 3)]))
+        ax.legend(loc="upper left", fontsize=6)
+        ax.set_title(title)
+        ax2 = fig.add_subplot(122)
+        _side(ax2, demos, target, color="0.6", lw=0.6)
+        for S, m, u, c in zip(samples, means, updates, colours, strict=True):
+            _side(ax2, S, target, color=c, lw=0.4, alpha=0.5)
+            _side(ax2, m[None], target, color=c, lw=1.6, label=f"update {u + 1}")
+        ax2.plot(
+            1e3 * (rcm[0] - target[0]),
+            1e3 * (rcm[2] - target[2]),
+            "o",
+            color=RCM_COLOUR,
+            label="P_RCM",
+        )
+        if new_rcm is not None:
+            ax2.plot(0, 0, "D", color=NEW_RCM_COLOUR, label="P_RCM new")
+        ax2.plot(
+            1e3 * (goal[0] - target[0]),
+            1e3 * (goal[2] - target[2]),
+            "*",
+            color=GOAL_COLOUR,
+            ms=10,
+            label="goal",
+        )
+        ax2.set_xlabel("x - x_target RCM (mm)")
+        ax2.set_ylabel("z - z_target RCM (mm)")
+        ax2.set_aspect("equal", adjustable="datalim")
+        ax2.set_title("side view (x-z); grey: demonstrations")
+        ax2.legend(loc="upper right", fontsize=6)
+    return fig
+
+
+def last_samples(samples, mean, rcm, new_rcm, goal):
+    """Fig. 8: every sample of the last update, and their mean, via the new RCM.
+
+    samples : shape (K, n, 3); mean : shape (n, 3).
+    """
+    with style():
+        fig = plt.figure(figsize=(11.0, 4.8))
+        ax = _axes3d(fig, 121)
+        for i, s in enumerate(samples):
+            ax.plot(*s.T, lw=0.7, label=f"sample {i + 1}")
+        ax.plot(*mean.T, color="k", lw=1.4, ls="--", label="mean")
+        _points(ax, rcm, goal, new_rcm)
+        _equal(ax, samples)
+        ax.set_title("Fig. 8: the last update's samples via the new RCM")
+        ax.legend(loc="upper left", fontsize=6, ncol=2)
+        ax2 = fig.add_subplot(122)
+        zoom = 1e3 * (samples - new_rcm)
+        for s in zoom:
+            ax2.plot(s[:, 0], s[:, 2], lw=0.7)
+        ax2.plot(0, 0, "D", color=NEW_RCM_COLOUR, label="P_RCM new")
+        ax2.set_xlim(-6, 6)
+        ax2.set_ylim(-6, 6)
+        ax2.set_aspect("equal")
+        ax2.set_xlabel("x - x_RCM new (mm)")
+        ax2.set_ylabel("z - z_RCM new (mm)")
+        ax2.set_title("at the port (12 mm window)")
+        ax2.legend(loc="upper right")
+    return fig
+
+
+def cost_by_iteration(cost, label="mean rollout", others=None):
+    """Fig. 9: the cost of the mean rollout at every update (log scale).
+
+    cost : shape (n_updates,); others : optional dict label -> cost array.
+    """
+    with style():
+        fig, ax = plt.subplots(figsize=(6.0, 3.4))
+        ax.semilogy(np.arange(1, len(cost) + 1), cost, label=label)
+        for name, c in (others or {}).items():
+            ax.semilogy(np.arange(1, len(c) + 1), c, label=name, lw=0.9)
+        ax.set_xlabel("iteration (PI2 update)")
+        ax.set_ylabel("cost S of the mean rollout")
+        ax.set_title("Fig. 9: cost by iteration, new RCM task")
+        ax.legend()
+    return fig

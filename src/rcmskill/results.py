@@ -1,0 +1,158 @@
+"""Writing results: one helper for the notebooks, and the staging the pipeline runs in.
+
+Layout of a results folder::
+
+    notebooks/NN_name.ipynb     executed copies
+    figures/figNN_what.png|pdf  the paper's figures
+    data/<name>.npz             the arrays behind each figure
+    metrics.json                {notebook name: {metric: value}}
+    config.yaml                 the composed config of the run
+
+Every file is written to a temporary name and renamed, so a reader never sees
+half a file; :func:`stage` and :func:`commit` let a whole run write into a copy
+of the folder and swap it in at the end, so an earlier run's results are never
+half-overwritten or lost.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["commit", "discard", "read_metrics", "save", "stage"]
+
+
+def _atomic_write(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _plain(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def read_metrics(results_dir: str | os.PathLike) -> dict:
+    """``metrics.json`` of a results folder, or ``{}``."""
+    path = Path(results_dir) / "metrics.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def save(
+    results_dir: str | os.PathLike,
+    name: str,
+    *,
+    figures: Mapping | None = None,
+    data: Mapping[str, np.ndarray] | None = None,
+    metrics: Mapping | None = None,
+) -> dict[str, list[str]]:
+    """Save a notebook's figures, arrays and metrics.
+
+    Parameters
+    ----------
+    results_dir : path
+    name : str
+        The notebook's name (``pi2_new_rcm``): keys ``data/<name>.npz`` and
+        the entry of ``metrics.json``.
+    figures : mapping of str to matplotlib Figure
+        ``figNN_what`` -> figure; saved as ``figures/figNN_what.png`` and ``.pdf``.
+    data : mapping of str to ndarray
+        Saved together as ``data/<name>.npz``.
+    metrics : mapping of str to number
+        Merged into ``metrics.json`` under ``name`` (locked against a notebook
+        running beside this one).
+
+    Returns
+    -------
+    dict
+        The paths written, by kind.
+    """
+    root = Path(results_dir)
+    written: dict[str, list[str]] = {"figures": [], "data": [], "metrics": []}
+    for stem, fig in (figures or {}).items():
+        for ext in ("png", "pdf"):
+            path = root / "figures" / f"{stem}.{ext}"
+            _atomic_write(path, lambda tmp, fig=fig, ext=ext: fig.savefig(tmp, format=ext))
+            written["figures"].append(str(path))
+    if data:
+        arrays = {k: np.asarray(v) for k, v in data.items()}
+        path = root / "data" / f"{name}.npz"
+
+        def write_npz(tmp):
+            with open(tmp, "wb") as f:
+                np.savez(f, **arrays)
+
+        _atomic_write(path, write_npz)
+        written["data"].append(str(path))
+    if metrics is not None:
+        root.mkdir(parents=True, exist_ok=True)
+        fd = os.open(root, os.O_RDONLY)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            merged = read_metrics(root)
+            merged[name] = _plain(dict(metrics))
+            text = json.dumps(merged, indent=2, sort_keys=True) + "\n"
+            _atomic_write(root / "metrics.json", lambda tmp: Path(tmp).write_text(text))
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+        written["metrics"].append(str(root / "metrics.json"))
+    return written
+
+
+def stage(results_dir: str | os.PathLike) -> Path:
+    """A working copy of ``results_dir`` beside it (empty if there is none yet)."""
+    final = Path(results_dir).resolve()
+    final.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.staging-"))
+    if final.exists():
+        shutil.copytree(final, work, dirs_exist_ok=True)
+    return work
+
+
+def commit(work: str | os.PathLike, results_dir: str | os.PathLike) -> Path:
+    """Swap the working copy in for ``results_dir``: two renames, no copy."""
+    work, final = Path(work), Path(results_dir).resolve()
+    old = None
+    if final.exists():
+        old = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.old-"))
+        os.rmdir(old)
+        os.rename(final, old)
+    os.rename(work, final)
+    if old is not None:
+        shutil.rmtree(old)
+    return final
+
+
+def discard(work: str | os.PathLike, keep_as: str | os.PathLike | None = None) -> Path | None:
+    """Drop a working copy, or keep it under ``keep_as`` (replacing what was there)."""
+    work = Path(work)
+    if keep_as is None:
+        shutil.rmtree(work, ignore_errors=True)
+        return None
+    keep = Path(keep_as)
+    if keep.exists():
+        shutil.rmtree(keep)
+    os.rename(work, keep)
+    return keep
