@@ -17,7 +17,7 @@ rcm:
   original: [-0.438, 0.4349, 0.2429]   # P_RCM, sec. IV.B
   new: [-0.345, 0.4342, 0.2521]        # P_RCM_new
 goal: [-0.438, 0.4349, 0.1629]         # 8 cm below P_RCM; stays when the RCM moves
-start: null                            # null: the skill's own start (where eq. 1 rests at t = 0)
+start: null                            # null: the demonstrations' mean start (eq. 1 rests there)
 reproduction:                          # Fig. 3: eq. (2) from random starts
   n: 20
   k_p: 0.001                           # K_k^p of eq. (2), per sample^2 (the paper gives none)

@@ -47,11 +47,16 @@ def test_acceleration_is_in_metres_per_second_squared(rollout):
 
 def test_via_point_is_charged_once_at_the_closest_approach(rollout):
     point = rollout.X[2, 120] + [2e-4, 0, 0]
-    r = ViaPoint(1e10, point)(rollout)
+    r = ViaPoint(1e10, point, charge="closest")(rollout)
     d, i = closest_approach(rollout.X, point)
     assert np.all(np.count_nonzero(r, axis=1) <= 1)
     np.testing.assert_allclose(r.sum(axis=1), 1e10 * d)
     assert r[2, i[2]] == pytest.approx(1e10 * d[2])
+    end = ViaPoint(1e10, point)(rollout)  # the default books it with the terminal cost
+    assert np.all(end[:, :-1] == 0)
+    np.testing.assert_allclose(end[:, -1], 1e10 * d)
+    with pytest.raises(ValueError, match="charge"):
+        ViaPoint(1.0, point, charge="sometimes")
     fixed = ViaPoint(1.0, point, step=30)(rollout)
     np.testing.assert_allclose(fixed[:, 30], np.linalg.norm(rollout.X[:, 30] - point, axis=1))
 

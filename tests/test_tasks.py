@@ -41,7 +41,7 @@ def test_original_rcm_recovers_from_the_disturbance(original_run):
 
 def test_snapshots_hold_the_rollouts_of_the_asked_updates(new_run):
     assert new_run.samples.shape == (5, 10, 1000, 3)
-    np.testing.assert_array_equal(new_run.snapshot_updates, [0, 10, 30, 100, 399])
+    np.testing.assert_array_equal(new_run.snapshot_updates, [0, 10, 30, 100, 599])
 
 
 def test_the_literal_rcm_reading_drags_the_path_into_the_port(skill):

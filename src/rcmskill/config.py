@@ -95,8 +95,9 @@ class OriginalTask:
     noise_decay: float = 0.995
     learn_goal: bool = False
     goal_noise: float = 3e-4
-    disturbance: float = 0.01
-    goal_disturbance: float = 0.01
+    disturbance: float = 0.005
+    goal_disturbance: float = 0.005
+    terminal_weight: float = 1e9
     snapshots: list[int] = field(default_factory=lambda: [0, 10, 30, 100, -1])
 
 
@@ -104,12 +105,13 @@ class OriginalTask:
 class NewTask:
     """PI2 on the new RCM (Figs. 7-9, :func:`rcmskill.tasks.new_rcm`)."""
 
-    n_updates: int = 400
+    n_updates: int = 600
     noise: float = 0.02
-    noise_decay: float = 0.99
+    noise_decay: float = 0.993
     learn_goal: bool = False
     goal_noise: float = 3e-4
     rcm_cost: str = "via"
+    terminal_weight: float = 1e10
     compare_per_step: bool = True
     snapshots: list[int] = field(default_factory=lambda: [0, 10, 30, 100, -1])
 
@@ -125,7 +127,6 @@ class PI2Config:
     eta1: float = paper.ETA[0]
     eta2: float = paper.ETA[1]
     eta3: float = paper.ETA[2]
-    terminal_weight: float = 1e9
     sample_time: float = 1.0 / paper.RATE_HZ
     original: OriginalTask = field(default_factory=OriginalTask)
     new: NewTask = field(default_factory=NewTask)

@@ -114,22 +114,32 @@ class ViaPoint(_Term):
 
     The default reading of the new-RCM term: the path must pass through the
     port, not stay at it. With ``step=None`` the distance is that of the
-    polyline through the samples at its closest approach, and it is charged at
-    that time step (so the cost-to-go of every earlier step carries it).
+    polyline through the samples at its closest approach. ``charge`` says at
+    which step it is booked: ``"end"`` (the default) with the terminal cost, so
+    that the cost-to-go of every step carries it; ``"closest"`` at the step of
+    closest approach, so that steps after it do not. The second leaves PI2
+    without the via point's pull at every step after a rollout's closest
+    approach, and a rollout that comes closest at its start then pulls the
+    path away from the port (1 of 6 seeds failed that way, README).
     """
 
     point: np.ndarray = field(default=None)
     step: int | None = None
+    charge: str = "end"
 
     def __post_init__(self):
         super().__post_init__()
         object.__setattr__(self, "point", _point(self.point, "ViaPoint.point"))
+        if self.charge not in ("closest", "end"):
+            raise ValueError(f"ViaPoint.charge must be 'closest' or 'end', got {self.charge!r}")
 
     def __call__(self, r: Rollout) -> np.ndarray:
         n, n_steps, _ = r.X.shape
         out = np.zeros((n, n_steps))
         if self.step is None:
             d, idx = closest_approach(r.X, self.point, window=2)
+            if self.charge == "end":
+                idx = np.full(n, n_steps - 1)
         else:
             if not 0 <= self.step < n_steps:
                 raise ValueError(f"ViaPoint.step={self.step} is outside 0..{n_steps - 1}")

@@ -116,7 +116,7 @@ def learn(
 ) -> Learned:
     """Demonstrations to skill (sec. III.A-C), from the config's sections.
 
-    ``start`` null means the skill's own start (:attr:`rcmskill.skill.Skill.start`);
+    ``start`` null means the skill's own start, the demonstrations' mean start;
     ``position`` also fits the position GMM of eq. (2) (Fig. 3).
     """
     X = load_demonstrations(demos, rcm, goal, seed)
@@ -168,7 +168,6 @@ def _common(pi2: dict, robot: dict) -> dict:
     return {
         "eta1": float(pi2["eta1"]),
         "eta2": float(pi2["eta2"]),
-        "terminal_weight": float(pi2["terminal_weight"]),
         "sample_time": float(pi2["sample_time"]),
         "reach": float(robot["reach"]),
         "n_rollouts": int(pi2["n_rollouts"]),
@@ -187,6 +186,7 @@ def original_rcm(learned: Learned, pi2: dict, rcm: dict, robot: dict, seed: int)
         goal=learned.goal,
         rcm=np.asarray(rcm["original"], dtype=float),
         disturbance=float(task["disturbance"]),
+        terminal_weight=float(task["terminal_weight"]),
         goal_disturbance=float(task["goal_disturbance"]),
         n_updates=int(task["n_updates"]),
         seed=seeds(seed)["original"],
@@ -210,6 +210,7 @@ def new_rcm(
         goal=learned.goal,
         rcm_new=np.asarray(rcm["new"], dtype=float),
         eta3=float(pi2["eta3"]),
+        terminal_weight=float(task["terminal_weight"]),
         rcm_cost=str(task["rcm_cost"] if rcm_cost is None else rcm_cost),
         n_updates=int(task["n_updates"]),
         seed=seeds(seed)["new"],
@@ -247,17 +248,21 @@ def check_settings(cfg: dict) -> None:
     n_samples = int(cfg["demos"]["n_samples"])
     make_dmp(cfg["dmp"], n_samples)
     p = cfg["pi2"]
-    tasks.make_cost(
-        paper.default_start(),
-        np.asarray(cfg["goal"]),
-        eta1=p["eta1"],
-        eta2=p["eta2"],
-        eta3=p["eta3"],
-        rcm=np.asarray(cfg["rcm"]["new"]),
-        rcm_cost=p["new"]["rcm_cost"],
-        terminal_weight=p["terminal_weight"],
-        sample_time=p["sample_time"],
-    )
+    for name in ("original", "new"):
+        try:
+            tasks.make_cost(
+                paper.default_start(),
+                np.asarray(cfg["goal"]),
+                eta1=p["eta1"],
+                eta2=p["eta2"],
+                eta3=p["eta3"] if name == "new" else 0.0,
+                rcm=np.asarray(cfg["rcm"]["new"]),
+                rcm_cost=p["new"]["rcm_cost"],
+                terminal_weight=p[name]["terminal_weight"],
+                sample_time=p["sample_time"],
+            )
+        except ValueError as e:
+            raise ValueError(f"pi2.{name}: {e}") from None
     from .pi2 import PI2
 
     for name in ("original", "new"):

@@ -48,9 +48,10 @@ class Skill:
     omega : ndarray, shape (dim, n_basis)
         DMP weights fitted to ``forcing_mean``.
     start : ndarray, shape (dim,)
-        The start the learned forcing term implies: the point where eq. (1) is at
-        rest at ``t = 0``, ``X_0 = g + F_0 / K_p``. A rollout from elsewhere first
-        jumps (in about ten samples) onto the learned path.
+        Where the skill starts at rest: the demonstrations' mean start. ``omega``
+        is fitted so that eq. (1) rests there at ``t = 0`` (``F_0 = K_p (X_0 - g)``)
+        and joins the GMR's forcing term within ``start_blend`` samples; a rollout
+        from elsewhere first jumps (in about ten samples) onto the learned path.
     """
 
     dmp: DMP
@@ -99,6 +100,7 @@ def learn_skill(
     covariance: str = "paper",
     init: str = "time",
     position: bool = True,
+    start_blend: int = 100,
     seed: int | np.random.Generator = 0,
 ) -> Skill:
     """Learn the skill from demonstrations.
@@ -121,6 +123,11 @@ def learn_skill(
     position : bool
         Also fit the position GMM of eq. (2) (``position`` and ``position_mean``
         are None without it).
+    start_blend : int
+        Samples over which the fitted forcing term passes from the start's rest
+        value to the GMR mean (a raised-cosine blend). The GMR mean at ``t = 0``
+        is that of the components there, a few mm from the demonstrations' mean
+        start; without the blend the DMP would jump that far in ten samples.
     seed : int or numpy.random.Generator
         Seeds both EM initialisations (one generator, drawn in turn).
 
@@ -146,7 +153,11 @@ def learn_skill(
     if position:
         fit_x = fit_gmm(np.hstack([t, demos.reshape(-1, dim)]), n_components, seed=rng, **em)
         x_mean = fit_x.gmr([0]).predict(query)[0]
-    omega = dmp.fit_forcing(f_mean, np.ones(dim))
-    a0 = dmp.scale(demos[:, 0].mean(axis=0), goal)
-    start = goal + dmp.forcing(omega[None], a0[None])[0, 0] / dmp.k_p
+    start = demos[:, 0].mean(axis=0)
+    target = f_mean.copy()
+    if start_blend > 0:
+        rest = dmp.k_p * (start - goal) / dmp.scale(start, goal)  # F_0 at rest, per unit a
+        w = 0.5 + 0.5 * np.cos(np.pi * np.clip(np.arange(n_steps) / start_blend, 0.0, 1.0))
+        target += w[:, None] * (rest - f_mean[0])
+    omega = dmp.fit_forcing(target, np.ones(dim))
     return Skill(dmp, goal, forcing, fit_x, f_mean, f_cov, x_mean, omega, start)

@@ -6,9 +6,10 @@ converge back to the demonstrated path through P_RCM.
 
 ``new_rcm``: the skill must pass a port it was never shown, P_RCM^new, under
 ``r_t = eta_1 ||d_X|| + eta_2 ||Xdd_t|| + eta_3 ||X - P_RCM^new||``; the goal
-stays where it is. The eta_3 term is a via point at the closest approach by
-default (``rcm_cost="via"``) or the literal per-step distance
-(``rcm_cost="per_step"``).
+stays where it is. The eta_3 term is a via point: the distance at the closest
+approach, booked with the terminal cost (``rcm_cost="via"``, the default) or at
+the step of closest approach (``"via_passage"``); or the literal per-step
+distance (``"per_step"``).
 
 Both add the terminal cost ``w_T ||X_N - g||`` of eq. (11) and PI2's control
 cost.
@@ -25,14 +26,14 @@ from .skill import Skill
 
 __all__ = ["check_reach", "make_cost", "new_rcm", "original_rcm"]
 
-RCM_COSTS = ("via", "per_step")
+RCM_COSTS = ("via", "via_passage", "per_step")
 
 #: PI2 settings of the original-RCM task (Fig. 6): a small, slowly decaying exploration,
 #: since the task is to settle back onto the demonstrated path. The goal is not explored
 #: by default: a goal perturbation translates the whole path of this stiff DMP (README).
 ORIGINAL_PI2 = {"noise": 0.003, "noise_decay": 0.995, "learn_goal": False, "goal_noise": 3e-4}
 #: PI2 settings of the new-RCM task (Figs. 7-9): the path must move some 9 cm.
-NEW_PI2 = {"noise": 0.02, "noise_decay": 0.99, "learn_goal": False, "goal_noise": 3e-4}
+NEW_PI2 = {"noise": 0.02, "noise_decay": 0.993, "learn_goal": False, "goal_noise": 3e-4}
 
 
 def check_reach(point, name: str, reach: float = paper.REACH) -> np.ndarray:
@@ -84,7 +85,7 @@ def make_cost(
         Weights of ``||d_X||``, ``||Xdd||`` (m/s^2) and the RCM term; all >= 0.
     rcm : ndarray, shape (3,), optional
         The point of the eta_3 term (needed when ``eta3 > 0``).
-    rcm_cost : {"via", "per_step"}
+    rcm_cost : {"via", "via_passage", "per_step"}
     terminal_weight : float
         ``w_T`` of the terminal cost.
     sample_time : float
@@ -108,7 +109,9 @@ def make_cost(
         if rcm is None:
             raise ValueError("eta3 > 0 needs the rcm point")
         if rcm_cost == "via":
-            terms.append(ViaPoint(eta3, rcm))
+            terms.append(ViaPoint(eta3, rcm, charge="end"))
+        elif rcm_cost == "via_passage":
+            terms.append(ViaPoint(eta3, rcm, charge="closest"))
         elif rcm_cost == "per_step":
             terms.append(PointDistance(eta3, rcm))
         else:
@@ -130,8 +133,8 @@ def original_rcm(
     eta1: float = paper.ETA[0],
     eta2: float = paper.ETA[1],
     terminal_weight: float = 1e9,
-    disturbance: float = 0.01,
-    goal_disturbance: float = 0.01,
+    disturbance: float = 0.005,
+    goal_disturbance: float = 0.005,
     n_updates: int = 600,
     seed: int | np.random.Generator = 0,
     snapshots=(0, 10, 30, 100, -1),
@@ -198,8 +201,8 @@ def new_rcm(
     eta2: float = paper.ETA[1],
     eta3: float = paper.ETA[2],
     rcm_cost: str = "via",
-    terminal_weight: float = 1e9,
-    n_updates: int = 400,
+    terminal_weight: float = 1e10,
+    n_updates: int = 600,
     seed: int | np.random.Generator = 0,
     snapshots=(0, 10, 30, 100, -1),
     tol: float | None = None,
@@ -217,7 +220,7 @@ def new_rcm(
         The new port.
     eta1, eta2, eta3, terminal_weight : float
         Cost weights (eta3 on the RCM term).
-    rcm_cost : {"via", "per_step"}
+    rcm_cost : {"via", "via_passage", "per_step"}
         Reading of the eta_3 term.
     n_updates, seed, snapshots, tol, sample_time, reach, **pi2
         As in :func:`original_rcm`, over :data:`NEW_PI2`; the goal is not learned
