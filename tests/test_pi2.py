@@ -167,3 +167,15 @@ def test_same_seed_same_run_and_one_batch_per_update(monkeypatch):
 def test_bad_settings_are_refused_by_name(setting, value):
     with pytest.raises(ValueError, match=setting):
         PI2(DMP(5, n_steps=50), Cost(()), np.zeros(2), **{setting: value})
+
+
+def test_fix_start_explores_and_updates_without_moving_the_start():
+    dmp = DMP(10, n_steps=300)
+    cost = Cost((ViaPoint(1e6, [0.5, 0.2], step=100), Acceleration(1.0)))
+    omega0 = np.random.default_rng(11).normal(size=(2, 10))
+    held = PI2(dmp, cost, np.zeros(2), noise=0.2).run(omega0, np.ones(2), 30, seed=1)
+    np.testing.assert_allclose(dmp.basis[0] @ held.omega.T, dmp.basis[0] @ omega0.T, atol=1e-12)
+    free = PI2(dmp, cost, np.zeros(2), noise=0.2, fix_start=False).run(
+        omega0, np.ones(2), 30, seed=1
+    )
+    assert np.abs(dmp.basis[0] @ (free.omega - omega0).T).max() > 1e-3

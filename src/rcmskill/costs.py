@@ -57,18 +57,30 @@ class _Term:
 
 @dataclass(frozen=True)
 class LineDistance(_Term):
-    """``eta_1 ||d_X||``: distance to the segment joining start and goal (sec. IV.B)."""
+    """``eta_1 ||d_X||``: distance to the segment joining start and goal (sec. IV.B).
+
+    With ``through`` the line is broken at that point (a sub-goal): the
+    distance is to the nearer of the segments start-through and through-end.
+    """
 
     start: np.ndarray = field(default=None)
     end: np.ndarray = field(default=None)
+    through: np.ndarray | None = None
 
     def __post_init__(self):
         super().__post_init__()
         object.__setattr__(self, "start", _point(self.start, "LineDistance.start"))
         object.__setattr__(self, "end", _point(self.end, "LineDistance.end"))
+        if self.through is not None:
+            object.__setattr__(self, "through", _point(self.through, "LineDistance.through"))
 
     def __call__(self, r: Rollout) -> np.ndarray:
-        return self.weight * distance_to_segment(r.X, self.start, self.end)
+        if self.through is None:
+            return self.weight * distance_to_segment(r.X, self.start, self.end)
+        return self.weight * np.minimum(
+            distance_to_segment(r.X, self.start, self.through),
+            distance_to_segment(r.X, self.through, self.end),
+        )
 
 
 @dataclass(frozen=True)

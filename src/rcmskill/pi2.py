@@ -241,6 +241,11 @@ class PI2:
         Inverse temperature ``lambda`` (> 0).
     control_weight : float
         ``r`` in ``R = r diag((c_j a_d)^2)`` (>= 0).
+    fix_start : bool
+        Explore and update only in the null space of ``h(s_0)``, so that the
+        forcing term at ``t = 0``, and with it the start at rest, never changes:
+        with the stiff spring of eq. (1) (``K_p = 1`` per sample^2) any change of
+        ``F_0`` is a jump of that size within ten samples.
     n_reuse : int
         Best rollouts of the previous update kept in the next (0 <= n_reuse < K).
     """
@@ -260,6 +265,7 @@ class PI2:
         lam: float = 10.0,
         control_weight: float = 1.0,
         n_reuse: int = 0,
+        fix_start: bool = True,
     ) -> None:
         checks = {
             "n_rollouts": (n_rollouts, n_rollouts >= 2, "at least 2"),
@@ -277,6 +283,7 @@ class PI2:
         self.x0 = np.asarray(x0, dtype=float)
         self.scale = None if scale is None else np.asarray(scale, dtype=float)
         self.n_rollouts, self.n_reuse = int(n_rollouts), int(n_reuse)
+        self.fix_start = bool(fix_start)
         self.noise, self.noise_decay, self.goal_noise = float(noise), float(noise_decay), goal_noise
         self.learn_goal, self.lam, self.control_weight = (
             bool(learn_goal),
@@ -291,6 +298,14 @@ class PI2:
         self._update_matrix = (W * h * self._r_inv).T / W.sum(axis=0)[:, None]  # (B, N)
 
     # -- one update ---------------------------------------------------------------------
+    def _hold_start(self, theta: np.ndarray) -> np.ndarray:
+        """Remove the part of ``theta`` (..., n_basis) that changes ``h_0^T theta``."""
+        if not self.fix_start:
+            return theta
+        h0 = self.dmp.basis[0]
+        rh0 = self._r_inv * h0  # the Sigma-metric projection, as M_0 (eq. 12)
+        return theta - rh0 * (theta @ h0)[..., None] / (h0 @ rh0)
+
     def _scale(self, goal: np.ndarray) -> np.ndarray:
         return self.dmp.scale(self.x0, goal) if self.scale is None else self.scale
 
@@ -304,7 +319,7 @@ class PI2:
         eps_goal : ndarray, shape (n_rollouts, dim)
             ``N(0, goal_sigma^2)`` where the goal is learned, else zeros.
         """
-        eps = shape_noise(self.dmp, a, sigma, rng, self.n_rollouts)
+        eps = self._hold_start(shape_noise(self.dmp, a, sigma, rng, self.n_rollouts))
         dim = len(a)
         eps_goal = np.zeros((self.n_rollouts, dim))
         if self.learn_goal:
@@ -416,7 +431,7 @@ class PI2:
         if self.n_reuse:
             best = np.argsort(S[1:, 0])[: self.n_reuse]
             kept = (omega + eps[best], goal + eps_goal[best])
-        return Update(omega + d_omega, goal + d_goal, rollout, S, P, kept)
+        return Update(omega + self._hold_start(d_omega), goal + d_goal, rollout, S, P, kept)
 
     # -- a learning run -----------------------------------------------------------------
     def run(

@@ -27,6 +27,7 @@ from .skill import Skill
 __all__ = ["check_reach", "make_cost", "new_rcm", "original_rcm"]
 
 RCM_COSTS = ("via", "via_passage", "per_step")
+LINES = ("start_goal", "via_rcm")
 
 #: PI2 settings of the original-RCM task (Fig. 6): a small, slowly decaying exploration,
 #: since the task is to settle back onto the demonstrated path. The goal is not explored
@@ -72,6 +73,7 @@ def make_cost(
     eta3: float = 0.0,
     rcm: np.ndarray | None = None,
     rcm_cost: str = "via",
+    line: str = "start_goal",
     terminal_weight: float = 1e9,
     sample_time: float = 1.0 / paper.RATE_HZ,
 ) -> Cost:
@@ -86,6 +88,9 @@ def make_cost(
     rcm : ndarray, shape (3,), optional
         The point of the eta_3 term (needed when ``eta3 > 0``).
     rcm_cost : {"via", "via_passage", "per_step"}
+    line : {"start_goal", "via_rcm"}
+        The line of ``d_X``: start to goal (the paper's words), or broken at
+        ``rcm`` (the RCM as a sub-goal: start to RCM, RCM to goal).
     terminal_weight : float
         ``w_T`` of the terminal cost.
     sample_time : float
@@ -100,8 +105,12 @@ def make_cost(
             raise ValueError(f"cost weight {name}={value!r} must be finite and >= 0")
     if not (np.isfinite(terminal_weight) and terminal_weight >= 0):
         raise ValueError(f"terminal_weight={terminal_weight!r} must be finite and >= 0")
+    if line not in LINES:
+        raise ValueError(f"line must be one of {LINES}, got {line!r}")
+    if line == "via_rcm" and rcm is None:
+        raise ValueError("line='via_rcm' needs the rcm point")
     terms = [
-        LineDistance(eta1, x0, goal),
+        LineDistance(eta1, x0, goal, rcm if line == "via_rcm" else None),
         Acceleration(eta2, sample_time=sample_time),
         TerminalGoal(terminal_weight, goal),
     ]
@@ -201,6 +210,7 @@ def new_rcm(
     eta2: float = paper.ETA[1],
     eta3: float = paper.ETA[2],
     rcm_cost: str = "via",
+    line: str = "via_rcm",
     terminal_weight: float = 1e10,
     n_updates: int = 600,
     seed: int | np.random.Generator = 0,
@@ -222,6 +232,10 @@ def new_rcm(
         Cost weights (eta3 on the RCM term).
     rcm_cost : {"via", "via_passage", "per_step"}
         Reading of the eta_3 term.
+    line : {"via_rcm", "start_goal"}
+        The line of ``d_X``: broken at the new RCM (the default: the RCM as a
+        sub-goal, so that the tip is inserted straight from the port to the
+        goal), or the paper's start-goal line.
     n_updates, seed, snapshots, tol, sample_time, reach, **pi2
         As in :func:`original_rcm`, over :data:`NEW_PI2`; the goal is not learned
         unless ``learn_goal=True`` is passed.
@@ -240,6 +254,7 @@ def new_rcm(
         eta3=eta3,
         rcm=rcm_new,
         rcm_cost=rcm_cost,
+        line=line,
         terminal_weight=terminal_weight,
         sample_time=sample_time,
     )
