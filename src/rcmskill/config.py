@@ -111,6 +111,7 @@ class NewTask:
     learn_goal: bool = False
     goal_noise: float = 3e-4
     rcm_cost: str = "via"
+    line: str = "via_rcm"
     terminal_weight: float = 1e10
     compare_per_step: bool = True
     snapshots: list[int] = field(default_factory=lambda: [0, 10, 30, 100, -1])

@@ -212,6 +212,7 @@ def new_rcm(
         eta3=float(pi2["eta3"]),
         terminal_weight=float(task["terminal_weight"]),
         rcm_cost=str(task["rcm_cost"] if rcm_cost is None else rcm_cost),
+        line=str(task["line"]),
         n_updates=int(task["n_updates"]),
         seed=seeds(seed)["new"],
         snapshots=tuple(int(u) for u in task["snapshots"]),
@@ -258,6 +259,7 @@ def check_settings(cfg: dict) -> None:
                 eta3=p["eta3"] if name == "new" else 0.0,
                 rcm=np.asarray(cfg["rcm"]["new"]),
                 rcm_cost=p["new"]["rcm_cost"],
+                line=p["new"]["line"] if name == "new" else "start_goal",
                 terminal_weight=p[name]["terminal_weight"],
                 sample_time=p["sample_time"],
             )

@@ -93,9 +93,28 @@ def _results_path(cfg: dict) -> Path:
     return Path.cwd() / path
 
 
-def _execute(jobs, work: Path, n_workers: int, log) -> list:
+def _shown(path: Path) -> str:
+    """``path`` relative to the launch directory where it lies inside it."""
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+def _scrub(notebook: Path, replacements: dict[str, str]) -> None:
+    """Write the executed copy with the staging folder named as the final one, and the
+    project's own paths relative, so that no machine path is kept in the results."""
+    if notebook.exists():
+        text = notebook.read_text()
+        for old, new in replacements.items():
+            text = text.replace(old, new)
+        notebook.write_text(text)
+
+
+def _execute(jobs, work: Path, n_workers: int, log, final: Path) -> list:
     """Run the notebooks, ``n_workers`` at once; returns [(path, error)] of those that failed."""
     failures = []
+    root = Path(__file__).resolve().parents[2]
 
     def one(i, name, path, params):
         output = work / "notebooks" / path.name
@@ -110,11 +129,13 @@ def _execute(jobs, work: Path, n_workers: int, log) -> list:
                 progress_bar=False,
             )
         except papermill.PapermillExecutionError as e:
+            _scrub(output, {str(work): _shown(final) + ".failed", str(root) + "/": ""})
             log(
                 f"[{i}/{len(jobs)}] {path.name} FAILED after {time.perf_counter() - t0:.1f} s",
                 flush=True,
             )
             return path, e
+        _scrub(output, {str(work): _shown(final), str(root) + "/": ""})
         log(f"[{i}/{len(jobs)}] {path.name} done in {time.perf_counter() - t0:.1f} s", flush=True)
         return None
 
@@ -148,7 +169,7 @@ def run(cfg: DictConfig, log=print) -> Path:
     work = res.stage(final)
     started = time.perf_counter()
     try:
-        failures = _execute(jobs, work, int(plain["jobs"]), log)
+        failures = _execute(jobs, work, int(plain["jobs"]), log, final)
         if failures:
             kept = res.discard(work, keep_as=final.with_name(final.name + ".failed"))
             lines = [
