@@ -93,7 +93,7 @@ class OriginalTask:
     n_updates: int = 600
     noise: float = 0.003
     noise_decay: float = 0.995
-    learn_goal: bool = False
+    learn_goal: bool = True
     goal_noise: float = 3e-4
     disturbance: float = 0.005
     goal_disturbance: float = 0.005

@@ -155,11 +155,7 @@ def record(
     center = (
         paper.default_start(rcm) if start_center is None else np.asarray(start_center, dtype=float)
     )
-    if (
-        n_demos < 1
-        or rate <= 0
-        or min(start_radius, tremor_amplitude, noise_std, *hold) < 0
-    ):
+    if n_demos < 1 or rate <= 0 or min(start_radius, tremor_amplitude, noise_std, *hold) < 0:
         raise ValueError(
             "need n_demos >= 1, rate > 0 and non-negative start_radius, tremor_amplitude, "
             f"noise_std and hold; got {n_demos}, {rate}, {start_radius}, {tremor_amplitude}, "

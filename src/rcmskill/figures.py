@@ -127,7 +127,8 @@ def reproductions_3d(X, R, rcm, goal):
     X : ndarray, shape (n_demos, n_samples, 3); R : ndarray, shape (n, n_samples, 3).
     """
     with style():
-        fig = plt.figure(figsize=(10.0, 4.6))
+        fig = plt.figure(figsize=(10.5, 4.6))
+        fig.subplots_adjust(wspace=0.4)
         ax = _axes3d(fig, 121)
         for demo in X:
             ax.plot(*demo.T, color="k", lw=0.8)
@@ -228,7 +229,8 @@ def learning_process(samples, means, updates, demos, rcm, goal, new_rcm=None, ti
     """
     target = rcm if new_rcm is None else new_rcm
     with style():
-        fig = plt.figure(figsize=(11.0, 4.8))
+        fig = plt.figure(figsize=(11.5, 4.8))
+        fig.subplots_adjust(wspace=0.4)
         ax = _axes3d(fig, 121)
         colours = plt.cm.plasma(np.linspace(0.0, 0.85, len(updates)))
         for d in demos:
@@ -277,7 +279,8 @@ def last_samples(samples, mean, rcm, new_rcm, goal):
     samples : shape (K, n, 3); mean : shape (n, 3).
     """
     with style():
-        fig = plt.figure(figsize=(11.0, 4.8))
+        fig = plt.figure(figsize=(11.5, 4.8))
+        fig.subplots_adjust(wspace=0.4)
         ax = _axes3d(fig, 121)
         for i, s in enumerate(samples):
             ax.plot(*s.T, lw=0.7, label=f"sample {i + 1}")

@@ -30,9 +30,10 @@ RCM_COSTS = ("via", "via_passage", "per_step")
 LINES = ("start_goal", "via_rcm")
 
 #: PI2 settings of the original-RCM task (Fig. 6): a small, slowly decaying exploration,
-#: since the task is to settle back onto the demonstrated path. The goal is not explored
-#: by default: a goal perturbation translates the whole path of this stiff DMP (README).
-ORIGINAL_PI2 = {"noise": 0.003, "noise_decay": 0.995, "learn_goal": False, "goal_noise": 3e-4}
+#: since the task is to settle back onto the demonstrated path; shape and goal learned
+#: together (the paper's extension), the goal with a small exploration: a goal perturbation
+#: translates the whole path of this stiff DMP (README).
+ORIGINAL_PI2 = {"noise": 0.003, "noise_decay": 0.995, "learn_goal": True, "goal_noise": 3e-4}
 #: PI2 settings of the new-RCM task (Figs. 7-9): the path must move some 9 cm.
 NEW_PI2 = {"noise": 0.02, "noise_decay": 0.993, "learn_goal": False, "goal_noise": 3e-4}
 
