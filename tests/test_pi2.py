@@ -61,7 +61,7 @@ def test_the_update_is_eqs_13_and_14_written_out():
     eps = rng.normal(size=(5, 2, 6))
     eps_goal = rng.normal(size=(5, 2))
     P = probabilities(rng.random((5, 40)), 10.0)
-    h_eps = np.einsum("tb,kdb->tkd", dmp.basis, eps)
+    h_eps = np.einsum("tb,kdb->kdt", dmp.basis, eps)
     d_omega, d_goal = pi2.delta(h_eps, eps_goal, P)
     M = projection(dmp.basis, dmp.centers**-2.0)
     per_step = np.zeros((40, 2, 6))

@@ -158,7 +158,7 @@ def _pi2_rows(repeats: int) -> list[dict]:
     rows.append(
         {
             "name": "pi2_learning",
-            "what": "a whole new_rcm run (400 updates)",
+            "what": "a whole new_rcm run (paper settings)",
             "ours_s": median_time(learning, 3, min_time=0.0),
             "peer": None,
             "peer_s": None,

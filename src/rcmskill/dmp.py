@@ -202,8 +202,11 @@ class DMP:
         v0 = np.zeros((b + 3, 1))
         v0[b + 2] = 1.0
         r = integrate(x0, u, k_p=self.k_p, k_v=self.k_v, dt=self.dt, v0=v0)
-        # rows: X, V, A stacked in time; columns: basis functions, then const, x0, v0
-        self._response = np.concatenate([r.X[..., 0], r.V[..., 0], r.A[..., 0]], axis=1).T
+        # rows: basis functions, then const, x0, v0; columns: X at every step, then V and A
+        # at the last step (the others follow from X by the Euler recursion itself)
+        self._response = np.ascontiguousarray(
+            np.concatenate([r.X[..., 0], r.V[:, -1:, 0], r.A[:, -1:, 0]], axis=1)
+        )
 
     def basis_at(self, s: np.ndarray) -> np.ndarray:
         """The normalised basis ``h(s)`` of eq. (1).
@@ -313,9 +316,22 @@ class DMP:
         coef[b] = self.k_p * goal
         coef[b + 1] = x0
         coef[b + 2] = v0
-        Y = (self._response @ coef.reshape(b + 3, n * dim)).reshape(3, self.n_steps, n, dim)
-        X, V, A = (np.moveaxis(Yi, 1, 0) for Yi in Y)
-        return Rollout(X, V, A)
+        # one matrix product; laid out (rollout, axis, time), so that each coordinate of a
+        # rollout is contiguous in time (what the costs read fastest)
+        N = self.n_steps
+        Y = (coef.reshape(b + 3, n * dim).T @ self._response).reshape(n, dim, N + 2)
+        X = Y[:, :, :N]
+        V = np.empty_like(X)
+        np.subtract(X[:, :, 1:], X[:, :, :-1], out=V[:, :, :-1])  # X_{t+1} = X_t + dt V_t
+        if self.dt != 1.0:
+            V[:, :, :-1] /= self.dt
+        V[:, :, -1] = Y[:, :, N]
+        A = np.empty_like(X)
+        np.subtract(V[:, :, 1:], V[:, :, :-1], out=A[:, :, :-1])  # V_{t+1} = V_t + dt A_t
+        if self.dt != 1.0:
+            A[:, :, :-1] /= self.dt
+        A[:, :, -1] = Y[:, :, N + 1]
+        return Rollout(*(Z.transpose(0, 2, 1) for Z in (X, V, A)))
 
     def forcing_targets(self, X: np.ndarray, goal: np.ndarray | None = None) -> np.ndarray:
         """The forcing term each demonstration needs, read off it.

@@ -291,6 +291,7 @@ class PI2:
             control_weight,
         )
         h = dmp.basis
+        self._basis_t = np.ascontiguousarray(h.T)  # (B, N)
         self._r_inv = dmp.centers**-2.0  # diagonal of R^-1 up to r a_d^2 (cancels in M_t)
         self._q = np.sum(h * h * self._r_inv, axis=1)  # h_t^T R^-1 h_t, (N,)
         n = dmp.n_steps
@@ -344,13 +345,13 @@ class PI2:
         r : ndarray, shape (n, n_steps)
             Immediate plus terminal cost plus the control cost
             ``1/2 (omega + M_t eps)^T R (omega + M_t eps)`` of eq. (12).
-        h_eps : ndarray, shape (n_steps, n, dim)
+        h_eps : ndarray, shape (n, dim, n_steps)
             ``h_t^T eps_k`` per dimension, which the update reuses.
         """
         rollout = self.dmp.rollout(omega + eps, goal + eps_goal, self.x0, scale=a)
         r = self.cost(rollout)
         n, dim, b = eps.shape
-        h_eps = (self.dmp.basis @ eps.reshape(n * dim, b).T).reshape(-1, n, dim)
+        h_eps = (eps.reshape(n * dim, b) @ self._basis_t).reshape(n, dim, -1)
         if self.control_weight > 0:
             r += self._control_cost(omega, h_eps, a)
         return rollout, r, h_eps
@@ -361,16 +362,19 @@ class PI2:
         # = r a_d^2 (sum_j c_j^2 w_j^2 + ((2 h.w + h.e)(h.e)) / q),  q = h^T diag(c^-2) h
         a2 = 0.5 * self.control_weight * a * a
         ww = np.sum(self.dmp.centers**2 * omega**2, axis=1) @ a2  # scalar
-        hw = self.dmp.basis @ omega.T  # (N, dim)
-        per_step = ((2.0 * hw[:, None, :] + h_eps) * h_eps) @ a2  # (N, n)
-        return (ww + per_step / self._q[:, None]).T  # (n, N)
+        hw = omega @ self._basis_t  # (dim, N)
+        per_step = np.zeros(h_eps.shape[::2])  # (n, N); a loop over the 3 axes, not rollouts
+        for d in range(len(a)):
+            he = h_eps[:, d]
+            per_step += a2[d] * (he + 2.0 * hw[d]) * he
+        return ww + per_step / self._q
 
     def delta(self, h_eps: np.ndarray, eps_goal: np.ndarray, P: np.ndarray):
         """The parameter change of eqs. (13)-(14) from the rollouts' probabilities.
 
         Parameters
         ----------
-        h_eps : ndarray, shape (n_steps, n, dim)
+        h_eps : ndarray, shape (n, dim, n_steps)
             ``h_t^T eps_k`` (from :meth:`evaluate`).
         eps_goal : ndarray, shape (n, dim)
         P : ndarray, shape (n, n_steps)
@@ -382,8 +386,8 @@ class PI2:
         """
         # M_t eps_k = R^-1 h_t (h_t^T eps_k) / q_t; weight by P_{t,k}, sum over k (eq. 13),
         # then the (N - i) w_{j,i} average of eq. (14) as one matrix product
-        y = np.einsum("tk,tkd->td", P.T, h_eps) / self._q[:, None]  # (N, dim)
-        d_omega = (self._update_matrix @ y).T
+        y = np.einsum("kt,kdt->dt", P, h_eps) / self._q  # (dim, N)
+        d_omega = y @ self._update_matrix.T
         d_goal = P[:, 0] @ eps_goal if self.learn_goal else np.zeros(eps_goal.shape[1])
         return d_omega, d_goal
 
@@ -426,7 +430,7 @@ class PI2:
         rollout, r, h_eps = self.evaluate(omega, goal, eps_all, eps_goal_all, a)
         S = cost_to_go(r)
         P = probabilities(S[1:], self.lam)
-        d_omega, d_goal = self.delta(h_eps[:, 1:], eps_goal, P)
+        d_omega, d_goal = self.delta(h_eps[1:], eps_goal, P)
         kept = None
         if self.n_reuse:
             best = np.argsort(S[1:, 0])[: self.n_reuse]

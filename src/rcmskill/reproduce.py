@@ -18,6 +18,7 @@ Examples::
 from __future__ import annotations
 
 import logging
+import os
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -139,6 +140,10 @@ def _execute(jobs, work: Path, n_workers: int, log, final: Path) -> list:
         log(f"[{i}/{len(jobs)}] {path.name} done in {time.perf_counter() - t0:.1f} s", flush=True)
         return None
 
+    # kernels inherit this: one BLAS thread each, so no oversubscription with jobs > 1 and
+    # the same numbers to the last bit whatever the number of jobs (a user's setting wins)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     (work / "notebooks").mkdir(parents=True, exist_ok=True)
     for i, (_, path, _) in enumerate(jobs, start=1):
         log(f"[{i}/{len(jobs)}] {path.name} queued", flush=True)
