@@ -142,9 +142,9 @@ def _pi2_rows(repeats: int) -> list[dict]:
         rows.append(
             {
                 "name": f"pi2_update{label}",
-                "what": f"one update, K = {K}, {n_steps} steps, 3-D",
+                "what": f"one update of Algorithm 1, K = {K}, {n_steps} steps, 3-D",
                 "ours_s": median_time(
-                    lambda: learner.update(omega, goal, 0.02, 0.0, a, rng),  # noqa: B023
+                    lambda: learner.update(omega, goal, 0.02, 0.0, a, rng, with_mean=False),  # noqa: B023
                     repeats,
                 ),
                 "peer": None,

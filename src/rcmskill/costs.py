@@ -205,8 +205,10 @@ class Cost:
 
     def __call__(self, r: Rollout) -> np.ndarray:
         """Cost per rollout and step, shape (n_rollouts, n_steps)."""
-        total = np.zeros(r.X.shape[:2])
-        for term in self.terms:  # a handful of terms, each vectorised over rollouts
+        if not self.terms:
+            return np.zeros(r.X.shape[:2])
+        total = self.terms[0](r)
+        for term in self.terms[1:]:  # a handful of terms, each vectorised over rollouts
             total += term(r)
         return total
 

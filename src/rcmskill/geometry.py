@@ -91,9 +91,10 @@ def closest_approach(
         Q = P.reshape(-1, n_steps, P.shape[-1])
         diff = Q - c
         nearest = np.argmin(_dot(diff, diff), axis=-1)
-        lo = np.clip(nearest - window, 0, max(n_steps - 2 * window - 1, 0))
-        steps = lo[:, None] + np.arange(min(2 * window + 1, n_steps))
-        P = np.take_along_axis(Q, steps[..., None], axis=1).reshape(*lead, -1, P.shape[-1])
+        width = min(2 * window + 1, n_steps)
+        lo = np.clip(nearest - window, 0, n_steps - width)
+        rows = np.arange(len(Q))[:, None]
+        P = Q[rows, lo[:, None] + np.arange(width)].reshape(*lead, width, P.shape[-1])
         offset = lo.reshape(lead)
     d, u = _segment_distance(P, c)
     seg = np.argmin(d, axis=-1)

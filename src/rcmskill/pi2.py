@@ -77,9 +77,12 @@ def probabilities(S: np.ndarray, lam: float) -> np.ndarray:
     """
     lo = S.min(axis=0)
     span = S.max(axis=0) - lo
-    span = np.where(span > 0, span, 1.0)
-    e = np.exp(-lam * (S - lo) / span)
-    return e / e.sum(axis=0)
+    span[span <= 0] = 1.0
+    e = S - lo
+    e *= -lam / span
+    np.exp(e, out=e)
+    e /= e.sum(axis=0)
+    return e
 
 
 def projection(h: np.ndarray, r_inv: np.ndarray) -> np.ndarray:
@@ -400,6 +403,7 @@ class PI2:
         a: np.ndarray,
         rng: np.random.Generator,
         reuse: tuple[np.ndarray, np.ndarray] | None = None,
+        with_mean: bool = True,
     ) -> Update:
         """One update of Algorithm 1: sample, roll out in one batch, weigh, move.
 
@@ -414,26 +418,34 @@ class PI2:
         rng : numpy.random.Generator
         reuse : (theta, goal) of shapes (n_reuse, dim, n_basis), (n_reuse, dim), optional
             Rollouts kept from the previous update.
+        with_mean : bool
+            Also roll out the noise-free parameters, as row 0 of the same batch, for the
+            learning curve (Algorithm 1 itself does not need it).
 
         Returns
         -------
         Update
+            Without the mean, ``rollout`` and ``cost_to_go`` hold the noisy rollouts only.
         """
         eps, eps_goal = self.sample(sigma, goal_sigma, a, rng)
         if reuse is not None:
             eps[: self.n_reuse] = reuse[0] - omega
             eps_goal[: self.n_reuse] = reuse[1] - goal
         # the noise-free rollout rides in the same batch, as row 0
-        dim, b = omega.shape
-        eps_all = np.concatenate([np.zeros((1, dim, b)), eps])
-        eps_goal_all = np.concatenate([np.zeros((1, dim)), eps_goal])
+        m = int(with_mean)
+        if m:
+            dim, b = omega.shape
+            eps_all = np.concatenate([np.zeros((1, dim, b)), eps])
+            eps_goal_all = np.concatenate([np.zeros((1, dim)), eps_goal])
+        else:
+            eps_all, eps_goal_all = eps, eps_goal
         rollout, r, h_eps = self.evaluate(omega, goal, eps_all, eps_goal_all, a)
         S = cost_to_go(r)
-        P = probabilities(S[1:], self.lam)
-        d_omega, d_goal = self.delta(h_eps[1:], eps_goal, P)
+        P = probabilities(S[m:], self.lam)
+        d_omega, d_goal = self.delta(h_eps[m:], eps_goal, P)
         kept = None
         if self.n_reuse:
-            best = np.argsort(S[1:, 0])[: self.n_reuse]
+            best = np.argsort(S[m:, 0])[: self.n_reuse]
             kept = (omega + eps[best], goal + eps_goal[best])
         return Update(omega + self._hold_start(d_omega), goal + d_goal, rollout, S, P, kept)
 
