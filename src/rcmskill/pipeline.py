@@ -164,7 +164,8 @@ def passage(paths: np.ndarray, point, goal, prefix: str = "") -> dict[str, float
     }
 
 
-def _common(pi2: dict, robot: dict) -> dict:
+def _common(pi2: dict, robot: dict, task: dict, seed: np.random.Generator) -> dict:
+    """Keyword arguments both tasks take: the shared PI2 section and the task's own."""
     return {
         "eta1": float(pi2["eta1"]),
         "eta2": float(pi2["eta2"]),
@@ -174,6 +175,14 @@ def _common(pi2: dict, robot: dict) -> dict:
         "lam": float(pi2["lam"]),
         "control_weight": float(pi2["control_weight"]),
         "n_reuse": int(pi2["n_reuse"]),
+        "terminal_weight": float(task["terminal_weight"]),
+        "n_updates": int(task["n_updates"]),
+        "snapshots": tuple(int(u) for u in task["snapshots"]),
+        "noise": float(task["noise"]),
+        "noise_decay": float(task["noise_decay"]),
+        "learn_goal": bool(task["learn_goal"]),
+        "goal_noise": float(task["goal_noise"]),
+        "seed": seed,
     }
 
 
@@ -186,16 +195,8 @@ def original_rcm(learned: Learned, pi2: dict, rcm: dict, robot: dict, seed: int)
         goal=learned.goal,
         rcm=np.asarray(rcm["original"], dtype=float),
         disturbance=float(task["disturbance"]),
-        terminal_weight=float(task["terminal_weight"]),
         goal_disturbance=float(task["goal_disturbance"]),
-        n_updates=int(task["n_updates"]),
-        seed=seeds(seed)["original"],
-        snapshots=tuple(int(u) for u in task["snapshots"]),
-        noise=float(task["noise"]),
-        noise_decay=float(task["noise_decay"]),
-        learn_goal=bool(task["learn_goal"]),
-        goal_noise=float(task["goal_noise"]),
-        **_common(pi2, robot),
+        **_common(pi2, robot, task, seeds(seed)["original"]),
     )
 
 
@@ -210,17 +211,9 @@ def new_rcm(
         goal=learned.goal,
         rcm_new=np.asarray(rcm["new"], dtype=float),
         eta3=float(pi2["eta3"]),
-        terminal_weight=float(task["terminal_weight"]),
         rcm_cost=str(task["rcm_cost"] if rcm_cost is None else rcm_cost),
         line=str(task["line"]),
-        n_updates=int(task["n_updates"]),
-        seed=seeds(seed)["new"],
-        snapshots=tuple(int(u) for u in task["snapshots"]),
-        noise=float(task["noise"]),
-        noise_decay=float(task["noise_decay"]),
-        learn_goal=bool(task["learn_goal"]),
-        goal_noise=float(task["goal_noise"]),
-        **_common(pi2, robot),
+        **_common(pi2, robot, task, seeds(seed)["new"]),
     )
 
 
