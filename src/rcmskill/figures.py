@@ -141,19 +141,10 @@ def reproductions_3d(X, R, rcm, goal):
         ax.set_title("Fig. 3: reproductions from random starts (eq. 2)")
         ax.legend(loc="upper left")
         ax2 = fig.add_subplot(122)
-        for demo in X:
-            ax2.plot(1e3 * (demo[:, 0] - rcm[0]), 1e3 * (demo[:, 2] - rcm[2]), color="k", lw=0.8)
+        _side(ax2, X, rcm, color="k", lw=0.8)
         for r, c in zip(R, colours, strict=True):
-            ax2.plot(1e3 * (r[:, 0] - rcm[0]), 1e3 * (r[:, 2] - rcm[2]), color=c, lw=0.8)
-        ax2.plot(0, 0, "o", color=RCM_COLOUR, label="P_RCM")
-        ax2.plot(
-            1e3 * (goal[0] - rcm[0]),
-            1e3 * (goal[2] - rcm[2]),
-            "*",
-            color=GOAL_COLOUR,
-            ms=10,
-            label="goal",
-        )
+            _side(ax2, r, rcm, color=c, lw=0.8)
+        _side_points(ax2, rcm, goal, rcm)
         ax2.axhline(0.0, color="sienna", lw=3, alpha=0.3, label="abdominal wall")
         ax2.set_xlabel("x - x_RCM (mm)")
         ax2.set_ylabel("z - z_RCM (mm)")
@@ -222,6 +213,29 @@ def _side(ax, P, rcm, **kw):
     ax.plot(1e3 * (P[..., 0] - rcm[0]).T, 1e3 * (P[..., 2] - rcm[2]).T, **kw)
 
 
+def _side_points(ax, rcm, goal, target, new_rcm=None):
+    """P_RCM, P_RCM new and the goal in a side view centred on ``target`` (mm)."""
+    ax.plot(
+        1e3 * (rcm[0] - target[0]), 1e3 * (rcm[2] - target[2]), "o", color=RCM_COLOUR, label="P_RCM"
+    )
+    if new_rcm is not None:
+        ax.plot(
+            1e3 * (new_rcm[0] - target[0]),
+            1e3 * (new_rcm[2] - target[2]),
+            "D",
+            color=NEW_RCM_COLOUR,
+            label="P_RCM new",
+        )
+    ax.plot(
+        1e3 * (goal[0] - target[0]),
+        1e3 * (goal[2] - target[2]),
+        "*",
+        color=GOAL_COLOUR,
+        ms=10,
+        label="goal",
+    )
+
+
 def learning_process(samples, means, updates, demos, rcm, goal, new_rcm=None, title=""):
     """Figs. 6 and 7: the rollouts at chosen updates, in 3-D and from the side.
 
@@ -248,23 +262,7 @@ def learning_process(samples, means, updates, demos, rcm, goal, new_rcm=None, ti
         for S, m, u, c in zip(samples, means, updates, colours, strict=True):
             _side(ax2, S, target, color=c, lw=0.4, alpha=0.5)
             _side(ax2, m[None], target, color=c, lw=1.6, label=f"update {u + 1}")
-        ax2.plot(
-            1e3 * (rcm[0] - target[0]),
-            1e3 * (rcm[2] - target[2]),
-            "o",
-            color=RCM_COLOUR,
-            label="P_RCM",
-        )
-        if new_rcm is not None:
-            ax2.plot(0, 0, "D", color=NEW_RCM_COLOUR, label="P_RCM new")
-        ax2.plot(
-            1e3 * (goal[0] - target[0]),
-            1e3 * (goal[2] - target[2]),
-            "*",
-            color=GOAL_COLOUR,
-            ms=10,
-            label="goal",
-        )
+        _side_points(ax2, rcm, goal, target, new_rcm)
         ax2.set_xlabel("x - x_target RCM (mm)")
         ax2.set_ylabel("z - z_target RCM (mm)")
         ax2.set_aspect("equal", adjustable="datalim")

@@ -295,7 +295,6 @@ def rcm_axes(
     *,
     aim: float = 0.03,
     near: float = 5e-4,
-    approach: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The desired tool axis along a tip path, and which samples are past the incision.
 
@@ -317,9 +316,6 @@ def rcm_axes(
     aim, near : float
         Arc length before the passage over which the tool is aimed at the RCM, and the smallest
         radius of the passage zone, m.
-    approach : ndarray, shape (3,), optional
-        The axis at the start of the path, from which the tool turns to its aim at the RCM
-        (default: the axis at the passage).
 
     Returns
     -------
@@ -347,8 +343,7 @@ def rcm_axes(
     if to_go[0] > aim:
         t = np.clip(-(to_go[~inserted] - to_go[0]) / (to_go[0] - aim), 0.0, 1.0)[:, None]
         w = t * t * (3.0 - 2.0 * t)
-        first = axes[k1] if approach is None else _unit(np.asarray(approach, dtype=float))
-        axes[~inserted] = _unit((1.0 - w) * first + w * axes[~inserted])
+        axes[~inserted] = _unit((1.0 - w) * axes[k1] + w * axes[~inserted])
     zone = slice(k0 + 1, k1)
     w = ((s[zone] - s[k0]) / max(s[k1] - s[k0], 1e-12))[:, None]
     turned = (1.0 - w) * axes[k0] + w * axes[k1]
