@@ -81,6 +81,23 @@ def test_cost_sums_terms_and_breaks_them_down(rollout):
     np.testing.assert_allclose(bd["TerminalGoal"], terms[1](rollout).sum(axis=1))
 
 
+def test_cost_adds_the_terms_in_place_exactly_as_their_sum(rollout):
+    point = rollout.X[1, 80]
+    terms = (
+        LineDistance(1e6, rollout.X[0, 0], rollout.X[0, -1], through=point),
+        Acceleration(1e3, sample_time=1e-3),
+        TerminalGoal(1e9, np.zeros(3)),
+        ViaPoint(1e10, point),
+        ViaPoint(1e4, point, charge="closest"),
+        ViaPoint(1.0, point, step=30),
+        lambda r: np.ones(r.X.shape[:2]),  # any callable term
+    )
+    total = terms[0](rollout)
+    for term in terms[1:]:
+        total = total + term(rollout)
+    np.testing.assert_array_equal(Cost(terms)(rollout), total)
+
+
 @pytest.mark.parametrize("weight", [-1.0, np.nan])
 def test_negative_or_nan_weights_are_refused(weight):
     with pytest.raises(ValueError, match="weight"):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rcmskill import demos, paper
-from rcmskill.dmp import DMP, integrate, reproduce_attractors
+from rcmskill.dmp import DMP, _flush_subnormals, integrate, reproduce_attractors
 
 
 def euler_loop(dmp: DMP, omega, goal, x0, scale):
@@ -49,6 +49,26 @@ def test_batch_rollout_equals_a_plain_euler_loop(scaling):
     for ours, ref in ((r.X, X), (r.V, V), (r.A, A)):
         assert ours.shape == (4, 300, 3)
         np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-9)
+
+
+def test_rollout_with_a_finer_step_equals_the_euler_loop_coordinate_by_coordinate():
+    rng = np.random.default_rng(7)
+    dmp = DMP(8, n_steps=200, dt=0.5)
+    omega, goal, x0 = rng.normal(size=(3, 2, 8)), rng.normal(size=(3, 2)), rng.normal(size=2)
+    r = dmp.rollout(omega, goal, x0)
+    ref = euler_loop(dmp, omega, goal, np.tile(x0, (3, 1)), dmp.scale(x0, goal))
+    for ours, expected in zip((r.X, r.V, r.A), ref, strict=True):
+        np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-9)
+        # laid out by axis: each coordinate is one contiguous (n_rollouts, n_steps) block
+        assert all(ours[..., d].flags.c_contiguous for d in range(2))
+
+
+def test_subnormal_entries_are_flushed_to_zero_and_nothing_else():
+    M = np.array([1e-310, -4e-320, 2.3e-308, 0.0, -1.0])
+    np.testing.assert_array_equal(_flush_subnormals(M), [0.0, 0.0, 2.3e-308, 0.0, -1.0])
+    dmp = DMP(30, n_steps=10000)  # the far basis functions underflow
+    response = dmp._response
+    assert not np.any((response != 0) & (np.abs(response) < np.finfo(float).tiny))
 
 
 def test_integrate_equals_euler_for_any_input():

@@ -89,6 +89,16 @@ def test_control_cost_is_half_theta_r_theta_through_m_t():
             assert r[k, t] == pytest.approx(total)
 
 
+def test_evaluate_returns_h_t_eps_per_axis():
+    rng = np.random.default_rng(6)
+    dmp = DMP(5, n_steps=30)
+    pi2 = PI2(dmp, Cost(()), np.zeros(2), n_rollouts=3)
+    eps = rng.normal(size=(3, 2, 5))
+    omega, zero = rng.normal(size=(2, 5)), np.zeros((3, 2))
+    _, _, h_eps = pi2.evaluate(omega, np.zeros(2), eps, zero, np.ones(2))
+    np.testing.assert_allclose(h_eps, np.einsum("tb,kdb->kdt", dmp.basis, eps), rtol=1e-12)
+
+
 def test_classic_via_point_task():
     """2-D, 10 basis functions, via (0.5, 0.2) at 30% weighted 1e10, accelerations 1e3."""
     dmp = DMP(10, n_steps=1000)

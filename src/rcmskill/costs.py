@@ -37,6 +37,13 @@ __all__ = [
 ]
 
 
+#: Memory order of the (n_rollouts, dim) differences at one step: C, a point per row.
+#: ``einsum`` (in :func:`~rcmskill.geometry.norm`) adds the coordinates of a point in an
+#: order that depends on the layout, and a rollout's arrays are laid out by axis; a C-order
+#: difference keeps these norms, and the costs, independent of that layout.
+_POINTS = "C"
+
+
 def _point(value, name: str) -> np.ndarray:
     p = np.asarray(value, dtype=float)
     if p.ndim != 1 or not np.all(np.isfinite(p)):
@@ -53,6 +60,14 @@ class _Term:
             raise ValueError(
                 f"{type(self).__name__}: weight must be finite and >= 0, got {self.weight!r}"
             )
+
+    def add_to(self, r: Rollout, total: np.ndarray) -> None:
+        """Add this term's cost to ``total``, shape (n_rollouts, n_steps), in place.
+
+        The same as ``total += self(r)``; a term charged at one step per rollout adds
+        there only.
+        """
+        total += self(r)
 
 
 @dataclass(frozen=True)
@@ -75,12 +90,12 @@ class LineDistance(_Term):
             object.__setattr__(self, "through", _point(self.through, "LineDistance.through"))
 
     def __call__(self, r: Rollout) -> np.ndarray:
-        if self.through is None:
-            return self.weight * distance_to_segment(r.X, self.start, self.end)
-        return self.weight * np.minimum(
-            distance_to_segment(r.X, self.start, self.through),
-            distance_to_segment(r.X, self.through, self.end),
-        )
+        first_end = self.end if self.through is None else self.through
+        d = distance_to_segment(r.X, self.start, first_end)  # this call's own array
+        if self.through is not None:
+            np.minimum(d, distance_to_segment(r.X, self.through, self.end), out=d)
+        d *= self.weight
+        return d
 
 
 @dataclass(frozen=True)
@@ -117,7 +132,9 @@ class Acceleration(_Term):
             raise ValueError(f"Acceleration.sample_time must be > 0, got {self.sample_time!r}")
 
     def __call__(self, r: Rollout) -> np.ndarray:
-        return (self.weight / self.sample_time**2) * norm(r.A)
+        a = norm(r.A)
+        a *= self.weight / self.sample_time**2
+        return a
 
 
 @dataclass(frozen=True)
@@ -145,9 +162,9 @@ class ViaPoint(_Term):
         if self.charge not in ("closest", "end"):
             raise ValueError(f"ViaPoint.charge must be 'closest' or 'end', got {self.charge!r}")
 
-    def __call__(self, r: Rollout) -> np.ndarray:
+    def _charged(self, r: Rollout) -> tuple[np.ndarray, np.ndarray]:
+        """The step at which each rollout is charged, and the charge: shapes (n_rollouts,)."""
         n, n_steps, _ = r.X.shape
-        out = np.zeros((n, n_steps))
         if self.step is None:
             d, idx = closest_approach(r.X, self.point, window=2)
             if self.charge == "end":
@@ -156,9 +173,18 @@ class ViaPoint(_Term):
             if not 0 <= self.step < n_steps:
                 raise ValueError(f"ViaPoint.step={self.step} is outside 0..{n_steps - 1}")
             idx = np.full(n, self.step)
-            d = norm(r.X[:, self.step] - self.point)
-        out[np.arange(n), idx] = self.weight * d
+            d = norm(np.subtract(r.X[:, self.step], self.point, order=_POINTS))
+        return idx, self.weight * d
+
+    def __call__(self, r: Rollout) -> np.ndarray:
+        out = np.zeros(r.X.shape[:2])
+        idx, charge = self._charged(r)
+        out[np.arange(len(idx)), idx] = charge
         return out
+
+    def add_to(self, r: Rollout, total: np.ndarray) -> None:
+        idx, charge = self._charged(r)
+        total[np.arange(len(idx)), idx] += charge
 
 
 @dataclass(frozen=True)
@@ -185,10 +211,17 @@ class TerminalGoal(_Term):
         super().__post_init__()
         object.__setattr__(self, "goal", _point(self.goal, "TerminalGoal.goal"))
 
+    def _charge(self, r: Rollout) -> np.ndarray:
+        """``w ||X_N - g||`` per rollout, shape (n_rollouts,)."""
+        return self.weight * norm(np.subtract(r.X[:, -1], self.goal, order=_POINTS))
+
     def __call__(self, r: Rollout) -> np.ndarray:
         out = np.zeros(r.X.shape[:2])
-        out[:, -1] = self.weight * norm(r.X[:, -1] - self.goal)
+        out[:, -1] = self._charge(r)
         return out
+
+    def add_to(self, r: Rollout, total: np.ndarray) -> None:
+        total[:, -1] += self._charge(r)
 
 
 @dataclass(frozen=True)
@@ -209,7 +242,10 @@ class Cost:
             return np.zeros(r.X.shape[:2])
         total = self.terms[0](r)
         for term in self.terms[1:]:  # a handful of terms, each vectorised over rollouts
-            total += term(r)
+            if isinstance(term, _Term):
+                term.add_to(r, total)
+            else:
+                total += term(r)
         return total
 
     def breakdown(self, r: Rollout) -> dict[str, np.ndarray]:

@@ -34,6 +34,28 @@ from . import paper
 __all__ = ["DMP", "Rollout", "integrate", "reproduce_attractors"]
 
 
+def _flush_subnormals(M: np.ndarray) -> np.ndarray:
+    """Set the subnormal entries of ``M`` (``0 < |m| < 2.2e-308``) to zero, in place.
+
+    For the constant operands of the matrix products of a rollout and of an update: an
+    entry that underflowed (a far basis function, ``exp`` of less than -708) costs the FPU a
+    microcode assist at every multiplication, which made those products twice as slow,
+    while it adds to a product less than 2.2e-308 times the other factor: nothing, to any
+    result that is not itself of that order.
+
+    Parameters
+    ----------
+    M : ndarray of float
+
+    Returns
+    -------
+    M : ndarray
+        The same array.
+    """
+    M[np.abs(M) < np.finfo(M.dtype).tiny] = 0.0
+    return M
+
+
 @dataclass(frozen=True)
 class Rollout:
     """Positions, velocities and accelerations of a batch of rollouts.
@@ -204,8 +226,10 @@ class DMP:
         r = integrate(x0, u, k_p=self.k_p, k_v=self.k_v, dt=self.dt, v0=v0)
         # rows: basis functions, then const, x0, v0; columns: X at every step, then V and A
         # at the last step (the others follow from X by the Euler recursion itself)
-        self._response = np.ascontiguousarray(
-            np.concatenate([r.X[..., 0], r.V[:, -1:, 0], r.A[:, -1:, 0]], axis=1)
+        self._response = _flush_subnormals(
+            np.ascontiguousarray(
+                np.concatenate([r.X[..., 0], r.V[:, -1:, 0], r.A[:, -1:, 0]], axis=1)
+            )
         )
 
     def basis_at(self, s: np.ndarray) -> np.ndarray:
@@ -296,7 +320,9 @@ class DMP:
         -------
         Rollout
             Arrays of shape (n_rollouts, n_steps, dim); a single ``omega`` of
-            shape (dim, n_basis) gives n_rollouts = 1.
+            shape (dim, n_basis) gives n_rollouts = 1. They are views of arrays laid
+            out (dim, n_rollouts, n_steps): each coordinate ``X[..., d]`` is one
+            contiguous (n_rollouts, n_steps) block.
         """
         omega = np.asarray(omega, dtype=float)
         if omega.ndim == 2:
@@ -306,32 +332,38 @@ class DMP:
                 f"omega must have shape (n_rollouts, dim, {self.n_basis}), got {omega.shape}"
             )
         n, dim = omega.shape[:2]
-        goal = np.broadcast_to(np.asarray(goal, dtype=float), (n, dim))
-        x0 = np.broadcast_to(np.asarray(x0, dtype=float), (n, dim))
-        a = self.scale(x0, goal) if scale is None else np.broadcast_to(scale, (n, dim))
-        v0 = np.zeros((n, dim)) if v0 is None else np.broadcast_to(v0, (n, dim))
-        b = self.n_basis
+        # goal, x0, scale and v0 of shape (dim,) or (n_rollouts, dim), broadcast where used
+        goal = np.asarray(goal, dtype=float)
+        x0 = np.asarray(x0, dtype=float)
+        a = self.scale(x0, goal) if scale is None else np.asarray(scale, dtype=float)
+        b, N = self.n_basis, self.n_steps
         coef = np.empty((b + 3, n, dim))
-        coef[:b] = np.moveaxis(omega * a[:, :, None], 2, 0)
+        coef[:b] = (omega * a[..., None]).transpose(2, 0, 1)
         coef[b] = self.k_p * goal
         coef[b + 1] = x0
-        coef[b + 2] = v0
-        # one matrix product; laid out (rollout, axis, time), so that each coordinate of a
-        # rollout is contiguous in time (what the costs read fastest)
-        N = self.n_steps
+        coef[b + 2] = 0.0 if v0 is None else v0
+        # one matrix product, row (k, d) coordinate d of rollout k: X at every step, V and A
+        # at the last
         Y = (coef.reshape(b + 3, n * dim).T @ self._response).reshape(n, dim, N + 2)
-        X = Y[:, :, :N]
+        # X contiguous and laid out (axis, rollout, time): numpy runs some 2.5 times faster
+        # over contiguous operands than over strided ones (the costs' passes over X and A),
+        # and each coordinate X[..., d] is one block
+        X = np.empty((dim, n, N))
+        X[...] = Y[:, :, :N].transpose(1, 0, 2)
+        # the forward differences of the Euler recursion, X_{t+1} = X_t + dt V_t and
+        # V_{t+1} = V_t + dt A_t, each one subtraction over the flat buffer: the entry at the
+        # end of every row straddles two rows and is replaced by the last step's value
         V = np.empty_like(X)
-        np.subtract(X[:, :, 1:], X[:, :, :-1], out=V[:, :, :-1])  # X_{t+1} = X_t + dt V_t
+        np.subtract(X.ravel()[1:], X.ravel()[:-1], out=V.ravel()[:-1])
         if self.dt != 1.0:
-            V[:, :, :-1] /= self.dt
-        V[:, :, -1] = Y[:, :, N]
+            V /= self.dt
+        V[..., -1] = Y[:, :, N].T
         A = np.empty_like(X)
-        np.subtract(V[:, :, 1:], V[:, :, :-1], out=A[:, :, :-1])  # V_{t+1} = V_t + dt A_t
+        np.subtract(V.ravel()[1:], V.ravel()[:-1], out=A.ravel()[:-1])
         if self.dt != 1.0:
-            A[:, :, :-1] /= self.dt
-        A[:, :, -1] = Y[:, :, N + 1]
-        return Rollout(*(Z.transpose(0, 2, 1) for Z in (X, V, A)))
+            A /= self.dt
+        A[..., -1] = Y[:, :, N + 1].T
+        return Rollout(*(Z.transpose(1, 2, 0) for Z in (X, V, A)))
 
     def forcing_targets(self, X: np.ndarray, goal: np.ndarray | None = None) -> np.ndarray:
         """The forcing term each demonstration needs, read off it.

@@ -11,12 +11,17 @@ def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", u, v)
 
 
+def _sqrt(d2: np.ndarray) -> np.ndarray:
+    """``sqrt(d2)``, in place where ``d2`` is an array (a 0-d input gives a scalar)."""
+    return np.sqrt(d2, out=d2) if np.ndim(d2) else np.sqrt(d2)
+
+
 def norm(v: np.ndarray) -> np.ndarray:
     """Euclidean norm over the last axis: shape (...) for ``v`` of shape (..., dim).
 
     The same as ``np.linalg.norm(v, axis=-1)``, several times faster for dim = 3.
     """
-    return np.sqrt(_dot(v, v))
+    return _sqrt(_dot(v, v))
 
 
 def distance_to_segment(X: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -38,18 +43,27 @@ def distance_to_segment(X: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarr
     ab = np.asarray(b, dtype=float) - a
     length2 = max(float(ab @ ab), 1e-300)
     ax = np.asarray(X, dtype=float) - a
-    along = (ax @ ab) / length2
+    along = np.asarray(ax @ ab)
+    along /= length2
     u = np.clip(along, 0.0, 1.0)
-    # |ax - u ab|^2 = |ax|^2 - 2 u (ax . ab) + u^2 |ab|^2, without forming ax - u ab
-    d2 = _dot(ax, ax) + length2 * u * (u - 2.0 * along)
-    return np.sqrt(np.maximum(d2, 0.0))
+    # |ax - u ab|^2 = |ax|^2 + |ab|^2 u (u - 2 along), without forming ax - u ab; every
+    # step in place, on arrays of shape (...)
+    d2 = np.asarray(_dot(ax, ax))
+    along *= 2.0
+    np.subtract(u, along, out=along)  # u - 2 along
+    u *= length2
+    u *= along
+    d2 += u
+    np.maximum(d2, 0.0, out=d2)
+    return _sqrt(d2 if d2.ndim else d2[()])
 
 
 def _segment_distance(P: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     a = P[..., :-1, :]
     ab = P[..., 1:, :] - a
     ac = c - a
-    u = np.clip(_dot(ac, ab) / np.maximum(_dot(ab, ab), 1e-300), 0.0, 1.0)
+    u = _dot(ac, ab) / np.maximum(_dot(ab, ab), 1e-300)
+    np.minimum(np.maximum(u, 0.0, out=u), 1.0, out=u)  # clipped to the segment
     return norm(ac - u[..., None] * ab), u
 
 
@@ -84,20 +98,18 @@ def closest_approach(
     if P.ndim < 2 or P.shape[-2] < 2:
         raise ValueError(f"paths must have shape (..., n_steps >= 2, dim), got {P.shape}")
     c = np.asarray(point, dtype=float)
-    n_steps = P.shape[-2]
+    lead, n_steps = P.shape[:-2], P.shape[-2]
     offset = 0
     if window is not None:
-        lead = P.shape[:-2]
         Q = P.reshape(-1, n_steps, P.shape[-1])
         diff = Q - c
         nearest = np.argmin(_dot(diff, diff), axis=-1)
         width = min(2 * window + 1, n_steps)
-        lo = np.clip(nearest - window, 0, n_steps - width)
-        rows = np.arange(len(Q))[:, None]
-        P = Q[rows, lo[:, None] + np.arange(width)].reshape(*lead, width, P.shape[-1])
-        offset = lo.reshape(lead)
-    d, u = _segment_distance(P, c)
+        offset = np.minimum(np.maximum(nearest - window, 0), n_steps - width)  # first sample
+        P = Q[np.arange(len(Q))[:, None], offset[:, None] + np.arange(width)]
+    d, u = _segment_distance(P, c)  # (..., n_segments), flattened to (paths, n_segments)
+    d, u = d.reshape(-1, d.shape[-1]), u.reshape(-1, u.shape[-1])
     seg = np.argmin(d, axis=-1)
-    distance = np.take_along_axis(d, seg[..., None], axis=-1)[..., 0]
-    u_best = np.take_along_axis(u, seg[..., None], axis=-1)[..., 0]
-    return distance, offset + seg + (u_best >= 1.0)
+    rows = np.arange(len(d))
+    index = offset + seg + (u[rows, seg] >= 1.0)
+    return d[rows, seg].reshape(lead), index.reshape(lead)[()]

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dmp import DMP, Rollout
+from .dmp import DMP, Rollout, _flush_subnormals
 
 __all__ = [
     "PI2",
@@ -56,7 +56,11 @@ def cost_to_go(r: np.ndarray) -> np.ndarray:
     -------
     S : ndarray, shape (n_rollouts, n_steps)
     """
-    return np.cumsum(r[:, ::-1], axis=1)[:, ::-1]
+    r = np.asarray(r, dtype=float)
+    S = np.empty(r.shape)
+    # summed from the last step back and written back to front, so that S is contiguous
+    np.cumsum(r[:, ::-1], axis=1, out=S[:, ::-1])
+    return S
 
 
 def probabilities(S: np.ndarray, lam: float) -> np.ndarray:
@@ -76,7 +80,8 @@ def probabilities(S: np.ndarray, lam: float) -> np.ndarray:
         all rollouts cost the same.
     """
     lo = S.min(axis=0)
-    span = S.max(axis=0) - lo
+    span = S.max(axis=0)
+    span -= lo
     span[span <= 0] = 1.0
     e = S - lo
     e *= -lam / span
@@ -294,21 +299,22 @@ class PI2:
             control_weight,
         )
         h = dmp.basis
-        self._basis_t = np.ascontiguousarray(h.T)  # (B, N)
+        self._basis_t = _flush_subnormals(np.array(h.T, order="C"))  # (B, N), for products
         self._r_inv = dmp.centers**-2.0  # diagonal of R^-1 up to r a_d^2 (cancels in M_t)
+        self._c2 = dmp.centers**2  # diagonal of R up to r a_d^2
+        self._rh0 = self._r_inv * h[0]  # R^-1 h_0, the Sigma-metric projection of M_0 (eq. 12)
+        self._h0_rh0 = h[0] @ self._rh0  # h_0^T R^-1 h_0
         self._q = np.sum(h * h * self._r_inv, axis=1)  # h_t^T R^-1 h_t, (N,)
         n = dmp.n_steps
         W = (n - np.arange(n))[:, None] * dmp.activations()  # eq. (14) weights, (N, B)
-        self._update_matrix = (W * h * self._r_inv).T / W.sum(axis=0)[:, None]  # (B, N)
+        self._update_matrix = _flush_subnormals((W * h * self._r_inv).T / W.sum(axis=0)[:, None])
 
     # -- one update ---------------------------------------------------------------------
     def _hold_start(self, theta: np.ndarray) -> np.ndarray:
         """Remove the part of ``theta`` (..., n_basis) that changes ``h_0^T theta``."""
         if not self.fix_start:
             return theta
-        h0 = self.dmp.basis[0]
-        rh0 = self._r_inv * h0  # the Sigma-metric projection, as M_0 (eq. 12)
-        return theta - rh0 * (theta @ h0)[..., None] / (h0 @ rh0)
+        return theta - self._rh0 * (theta @ self.dmp.basis[0])[..., None] / self._h0_rh0
 
     def _scale(self, goal: np.ndarray) -> np.ndarray:
         return self.dmp.scale(self.x0, goal) if self.scale is None else self.scale
@@ -349,28 +355,45 @@ class PI2:
             Immediate plus terminal cost plus the control cost
             ``1/2 (omega + M_t eps)^T R (omega + M_t eps)`` of eq. (12).
         h_eps : ndarray, shape (n, dim, n_steps)
-            ``h_t^T eps_k`` per dimension, which the update reuses.
+            ``h_t^T eps_k`` per dimension, which the update reuses; laid out (dim, n,
+            n_steps) in memory, so that ``h_eps[:, d]`` is contiguous.
         """
         rollout = self.dmp.rollout(omega + eps, goal + eps_goal, self.x0, scale=a)
         r = self.cost(rollout)
         n, dim, b = eps.shape
-        h_eps = (eps.reshape(n * dim, b) @ self._basis_t).reshape(n, dim, -1)
+        # one product, row (d, k) h^T eps_{k,d} at every step
+        by_axis = np.ascontiguousarray(eps.transpose(1, 0, 2)).reshape(dim * n, b)
+        h_eps = (by_axis @ self._basis_t).reshape(dim, n, -1).transpose(1, 0, 2)
         if self.control_weight > 0:
-            r += self._control_cost(omega, h_eps, a)
+            self._add_control_cost(r, omega, h_eps, a)
         return rollout, r, h_eps
 
-    def _control_cost(self, omega, h_eps, a) -> np.ndarray:
-        # With R_d = r diag((c_j a_d)^2) and R^-1 proportional to diag(c_j^-2):
-        #   w^T R w + 2 w^T R M e + e^T M^T R M e
-        # = r a_d^2 (sum_j c_j^2 w_j^2 + ((2 h.w + h.e)(h.e)) / q),  q = h^T diag(c^-2) h
+    def _add_control_cost(self, r, omega, h_eps, a) -> None:
+        """Add ``1/2 (omega + M_t eps)^T R (omega + M_t eps)`` (eq. 12) to ``r`` (n, N) in place.
+
+        With ``R_d = r diag((c_j a_d)^2)`` and ``R^-1`` proportional to ``diag(c_j^-2)``,
+
+        ``w^T R w + 2 w^T R M e + e^T M^T R M e
+        = r a_d^2 (sum_j c_j^2 w_j^2 + (h.e + 2 h.w) (h.e) / q)``, ``q = h^T diag(c^-2) h``,
+
+        summed over the axes ``d`` (a loop over the 3 axes, not over rollouts).
+        """
         a2 = 0.5 * self.control_weight * a * a
-        ww = np.sum(self.dmp.centers**2 * omega**2, axis=1) @ a2  # scalar
-        hw = omega @ self._basis_t  # (dim, N)
-        per_step = np.zeros(h_eps.shape[::2])  # (n, N); a loop over the 3 axes, not rollouts
+        ww = np.sum(self._c2 * omega**2, axis=1) @ a2  # scalar
+        hw2 = 2.0 * (omega @ self._basis_t)  # 2 h_t^T omega_d, (dim, N)
+        per_step = np.empty(r.shape)
+        term = np.empty(r.shape)
         for d in range(len(a)):
-            he = h_eps[:, d]
-            per_step += a2[d] * (he + 2.0 * hw[d]) * he
-        return ww + per_step / self._q
+            he = h_eps[:, d]  # (n, N), contiguous
+            out = per_step if d == 0 else term
+            np.add(he, hw2[d], out=out)
+            out *= a2[d]
+            out *= he  # a2_d (h.e + 2 h.w) (h.e)
+            if d:
+                per_step += term
+        per_step /= self._q
+        per_step += ww
+        r += per_step
 
     def delta(self, h_eps: np.ndarray, eps_goal: np.ndarray, P: np.ndarray):
         """The parameter change of eqs. (13)-(14) from the rollouts' probabilities.
@@ -389,7 +412,8 @@ class PI2:
         """
         # M_t eps_k = R^-1 h_t (h_t^T eps_k) / q_t; weight by P_{t,k}, sum over k (eq. 13),
         # then the (N - i) w_{j,i} average of eq. (14) as one matrix product
-        y = np.einsum("kt,kdt->dt", P, h_eps) / self._q  # (dim, N)
+        y = np.einsum("kt,kdt->dt", P, h_eps)  # (dim, N)
+        y /= self._q
         d_omega = y @ self._update_matrix.T
         d_goal = P[:, 0] @ eps_goal if self.learn_goal else np.zeros(eps_goal.shape[1])
         return d_omega, d_goal
@@ -505,8 +529,9 @@ class PI2:
             X = step.rollout.X
             costs.append(step.cost_to_go[0, 0])
             noises.append(self.noise * decay)
-            dev = X[1:] - X[0]
-            spreads.append(np.sqrt(np.einsum("ktd,ktd->", dev, dev) / (dev.size / dev.shape[-1])))
+            # (rollout, axis, time) in C order, the order in which the sum below adds up
+            dev = np.subtract(X[1:].transpose(0, 2, 1), X[0].T, order="C")
+            spreads.append(np.sqrt(np.einsum("kdt,kdt->", dev, dev) / (dev.size / dev.shape[1])))
             if u in snap:
                 kept.append(np.array(X[1:]))
                 kept_means.append(np.array(X[0]))
