@@ -128,12 +128,17 @@ def test_goal_scaling_generalises_a_shape_to_a_new_goal():
     assert abs(far.X[0, -1, 2] - (X[-1, 2] - 0.05)) < 1e-3
 
 
-def test_fit_forcing_recovers_weights_from_their_own_forcing_term():
+@pytest.mark.parametrize(("width", "tol"), [(1.3, 1e-6), (2.0, 1e-4)])
+def test_fit_forcing_recovers_weights_from_their_own_forcing_term(width, tol):
+    # wider basis functions overlap more: the weights are less well determined (the ridge of
+    # 1e-10 shows), the forcing term they make is reproduced all the same
     rng = np.random.default_rng(6)
-    dmp = DMP(12, n_steps=400)
+    dmp = DMP(12, n_steps=400, width=width)
     omega = rng.normal(size=(2, 12))
     F = dmp.forcing(omega[None], np.ones((1, 2)))[0]
-    np.testing.assert_allclose(dmp.fit_forcing(F, np.ones(2)), omega, rtol=1e-6, atol=1e-6)
+    fitted = dmp.fit_forcing(F, np.ones(2))
+    np.testing.assert_allclose(fitted, omega, rtol=tol, atol=tol)
+    np.testing.assert_allclose(dmp.forcing(fitted[None], np.ones((1, 2)))[0], F, atol=1e-7)
 
 
 def test_mixture_of_attractors_tracks_its_attractor_from_any_start():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rcmskill import paper, tasks
-from rcmskill.geometry import closest_approach
+from rcmskill.geometry import closest_approach, distance_to_segment
 
 
 @pytest.fixture(scope="module", params=[0, 1, 2])
@@ -29,6 +29,18 @@ def test_new_rcm_passes_the_new_port_and_ends_at_the_goal(new_run):
     assert d0 > 0.05
 
 
+def test_new_rcm_path_keeps_to_the_line_through_the_port(new_run):
+    # the d_X line broken at the port: start -> P_RCM_new -> goal; with K = 10 and lambda = 10
+    # the early basis functions random-walked and the path strayed 5-9 cm from it
+    start, goal = new_run.trajectory[0], paper.default_goal()
+    X = new_run.trajectory
+    d = np.minimum(
+        distance_to_segment(X, start, paper.P_RCM_NEW),
+        distance_to_segment(X, paper.P_RCM_NEW, goal),
+    )
+    assert d.max() < 0.02
+
+
 def test_original_rcm_recovers_from_the_disturbance(original_run):
     d, _ = closest_approach(original_run.trajectory, paper.P_RCM)
     assert d < 1e-3
@@ -40,7 +52,7 @@ def test_original_rcm_recovers_from_the_disturbance(original_run):
 
 
 def test_snapshots_hold_the_rollouts_of_the_asked_updates(new_run):
-    assert new_run.samples.shape == (5, 10, 1000, 3)
+    assert new_run.samples.shape == (5, 40, 1000, 3)  # K = 40 in the new-RCM task
     np.testing.assert_array_equal(new_run.snapshot_updates, [0, 10, 30, 100, 599])
 
 

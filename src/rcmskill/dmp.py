@@ -171,7 +171,7 @@ class DMP:
         k_p: float = paper.K_P,
         k_v: float | None = None,
         dt: float = 1.0,
-        width: float = 1.3,
+        width: float = 2.0,
         scaling: str = "none",
         scale_floor: float = 0.01,
     ) -> None:

@@ -34,8 +34,18 @@ LINES = ("start_goal", "via_rcm")
 #: together (the paper's extension), the goal with a small exploration: a goal perturbation
 #: translates the whole path of this stiff DMP (README).
 ORIGINAL_PI2 = {"noise": 0.003, "noise_decay": 0.995, "learn_goal": True, "goal_noise": 3e-4}
-#: PI2 settings of the new-RCM task (Figs. 7-9): the path must move some 9 cm.
-NEW_PI2 = {"noise": 0.02, "noise_decay": 0.993, "learn_goal": False, "goal_noise": 3e-4}
+#: PI2 settings of the new-RCM task (Figs. 7-9): the path must move some 9 cm. With the
+#: via point's cost dominating every step's cost-to-go, K = 10 and lambda = 10 make each update
+#: nearly a copy of one rollout, and the early basis functions random-walk; K = 40 rollouts with
+#: lambda = 3 average that exploration out (README, "Reading of the paper").
+NEW_PI2 = {
+    "noise": 0.02,
+    "noise_decay": 0.993,
+    "learn_goal": False,
+    "goal_noise": 3e-4,
+    "n_rollouts": 40,
+    "lam": 3.0,
+}
 
 
 def check_reach(point, name: str, reach: float = paper.REACH) -> np.ndarray:
