@@ -21,7 +21,7 @@ start: null                            # null: the demonstrations' mean start (e
 reproduction:                          # Fig. 3: eq. (2) from random starts
   n: 20
   k_p: 0.001                           # K_k^p of eq. (2), per sample^2 (the paper gives none)
-notebooks: [demonstrations, gmm_basis, gmr_regression, pi2_original_rcm, pi2_new_rcm]
+notebooks: [demonstrations, gmm_basis, gmr_regression, pi2_original_rcm, pi2_new_rcm, robot_run]
 jobs: 2                                # notebooks run at once (each in its own kernel)
 
 hydra:

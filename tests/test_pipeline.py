@@ -15,6 +15,7 @@ import papermill
 import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from PIL import Image
 
 from rcmskill.config import NOTEBOOKS, register
 from rcmskill.reproduce import EXTRA_PARAMETERS
@@ -30,6 +31,8 @@ FIGURES = [
     "fig07_learning_new_rcm",
     "fig08_last_samples_new_rcm",
     "fig09_cost_new_rcm",
+    "fig10_robot_snapshots",
+    "fig11_robot_tracking",
 ]
 
 register()
@@ -104,7 +107,7 @@ def test_the_command_line_refuses_a_misspelt_key_before_writing(tmp_path):
         ("rcm.new=[3.0,0.0,0.0]", "rcm.new"),
         ("pi2.new.noise=-1", "noise"),
         ("notebooks=[fig_everything]", "fig_everything"),
-        ("pi2.n_rollouts=1", "n_rollouts"),
+        ("pi2.new.n_rollouts=1", "n_rollouts"),
     ],
 )
 def test_bad_settings_are_refused_before_anything_is_written(tmp_path, override, named):
@@ -175,15 +178,45 @@ def test_quick_pipeline_makes_every_figure_array_and_metric(quick_run):
     demos = np.load(out / "data" / "demonstrations.npz")
     assert demos["demos"].shape == (7, 1000, 3) and demos["rcm"].shape == (3,)
     assert demos["reproductions"].shape == (20, 1000, 3) and demos["goal"].shape == (3,)
+    quick = composed("profile=quick")["pi2"]
     for name, rcm_key in (("pi2_original_rcm", "original"), ("pi2_new_rcm", "new")):
         d = np.load(out / "data" / f"{name}.npz")
         assert d["final_trajectory"].shape == (1000, 3)
         np.testing.assert_allclose(d["rcm"], composed()["rcm"][rcm_key])
-        assert d["cost"].shape == (200,) and d["goal"].shape == (3,)
-        assert d["samples"].shape == (5, 10, 1000, 3)
+        task = quick[rcm_key]
+        assert d["cost"].shape == (task["n_updates"],) and d["goal"].shape == (3,)
+        assert d["samples"].shape == (5, task["n_rollouts"], 1000, 3)
+    arm = np.load(out / "data" / "robot_run.npz")
+    n = 1000
+    for key, shape in (
+        ("tip_planned", (n, 3)),
+        ("tip_executed", (n, 3)),
+        ("tool_axis", (n, 3)),
+        ("inserted", (n,)),
+        ("rcm", (3,)),
+        ("q", (n, 7)),
+        ("q_limits", (7, 2)),
+    ):
+        assert arm[key].shape == shape, key
+    assert arm["inserted"].dtype == bool and arm["inserted"].any() and not arm["inserted"].all()
+    np.testing.assert_allclose(np.linalg.norm(arm["tool_axis"], axis=1), 1.0, atol=1e-6)
+    assert np.all(np.abs(arm["q_limits"]) < 3.2)  # radians
+    with Image.open(out / "figures" / "fig10_robot_run.gif") as gif:
+        assert gif.n_frames == composed()["robot"]["frames"]
+    robot_metrics = metrics["robot_run"]
+    for key in (
+        "tip_rms_mm",
+        "tip_max_mm",
+        "shaft_rcm_max_mm",
+        "joint_margin_deg",
+        "contacts",
+        "realtime_factor",
+    ):
+        assert np.isfinite(robot_metrics[key]), key
+    assert robot_metrics["tip_rms_mm"] < 1.0 and robot_metrics["contacts"] == 0
     cfg = OmegaConf.load(out / "config.yaml")
     assert cfg.profile == "quick"
-    assert "[5/5]" in proc.stdout
+    assert f"[{len(NOTEBOOKS)}/{len(NOTEBOOKS)}]" in proc.stdout
 
 
 def test_the_same_seed_gives_identical_metrics_and_arrays(quick_run, tmp_path):

@@ -5,11 +5,11 @@ from __future__ import annotations
 import json
 import re
 from math import factorial
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
 import pytest
-from PIL import Image
 from scipy.optimize import minimize_scalar
 
 from rcmskill import paper, robot
@@ -243,13 +243,60 @@ def test_render_returns_images_of_the_scene(run_b):
     assert changed.sum() > 100  # the cutaway shows the cavity
 
 
-def test_save_gif_writes_a_multi_frame_gif(tmp_path):
-    frames = [np.full((24, 32, 3), v, dtype=np.uint8) for v in (0, 120, 250)]
-    frames[1][..., 0] = 255
-    out = robot.save_gif(frames, tmp_path / "run.gif", fps=10)
-    with Image.open(out) as gif:
-        assert gif.n_frames == 3 and gif.info["duration"] == 100
-        gif.seek(1)
-        assert gif.convert("RGB").getpixel((5, 5))[0] > 200
-    with pytest.raises(ValueError, match="frames"):
-        robot.save_gif([], tmp_path / "none.gif")
+def test_key_samples_cover_approach_passage_and_insertion():
+    inserted = np.zeros(1000, dtype=bool)
+    inserted[401:] = True  # the passage is sample 400
+    k = robot.key_samples(inserted)
+    np.testing.assert_array_equal(k, [0, 200, 400, 600, 799, 999])  # 400 + 599 * (1, 2) / 3
+    assert robot.key_samples(inserted, n=4).tolist() == [0, 400, 700, 999]
+    with pytest.raises(ValueError, match="n must be in"):
+        robot.key_samples(inserted[:3], n=6)
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "match"),
+    [
+        ("robot", "ur5", "robot must be one of"),
+        ("tool_length", 0.0, "tool_length"),
+        ("tool_diameter", 0.03, "smaller than port_width"),
+        ("rate", -1.0, "rate must be positive"),
+        ("substeps", 1.5, "substeps must be a positive integer"),
+    ],
+)
+def test_check_options_names_the_bad_setting(option, value, match):
+    with pytest.raises(ValueError, match=match):
+        robot.check_options(**{option: value})
+    robot.check_options()  # the defaults are fine
+
+
+@pytest.fixture(scope="module")
+def learned_run():
+    """The paper profile's robot run, as notebook 06 makes it (seed 0)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from rcmskill import pipeline
+    from rcmskill.config import register
+
+    register()
+    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        cfg = OmegaConf.to_container(compose("config"), resolve=True)
+    learned = pipeline.learn(
+        cfg["demos"], cfg["dmp"], cfg["gmm"], cfg["rcm"], cfg["goal"], cfg["start"], cfg["seed"]
+    )
+    return pipeline.robot_run(learned, cfg["pi2"], cfg["rcm"], cfg["robot"], cfg["seed"])
+
+
+def test_the_learned_path_is_executed_within_the_acceptance_numbers(learned_run):
+    learning, run = learned_run
+    np.testing.assert_array_equal(run.tip_planned, learning.trajectory)
+    np.testing.assert_allclose(run.rcm, paper.P_RCM_NEW)
+    m = run.metrics()
+    assert m["tip_rms_mm"] <= 1.0
+    assert m["shaft_rcm_max_mm"] <= 1.0
+    assert np.all(run.q > run.q_limits[:, 0]) and np.all(run.q < run.q_limits[:, 1])
+    assert m["contacts"] == 0
+    assert np.all(np.abs(run.torques) <= run.torque_limits + 1e-6)
+    # the shaft enters the port: inserted samples lie below the wall's top
+    assert np.all(run.tip_executed[run.inserted, 2] < paper.P_RCM_NEW[2] + 0.005)

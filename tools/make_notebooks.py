@@ -175,6 +175,43 @@ CELLS = {
             "metrics",
         ],
     ),
+    "robot_run": (
+        "# Figs. 10-11: the robot performs the learned puncture\n\n*Fig. 10. Autonomous puncture "
+        "by the robot via the new RCM. Fig. 11. The planned and the executed trajectory.* The path "
+        "learned for P_RCM_new (as in notebook 05) is executed by the KUKA LWR4+ in PyBullet "
+        "(DIRECT mode, physics stepping, joint position control): the tip follows the path, and "
+        "once it is past the incision the shaft passes through the RCM.",
+        ["seed", "rcm", "goal", "start", "demos", "dmp", "gmm", "pi2", "robot"],
+        [
+            LEARN.format(extra="") + "\nfrom rcmskill import robot as arm_sim\n\n"
+            "learning, arm = pipeline.robot_run(learned, pi2, rcm, robot, seed)\n"
+            "arm.metrics()",
+            'width, height = robot["image"]\n'
+            "shots = arm_sim.key_samples(arm.inserted)\n"
+            "images = arm_sim.render(arm, shots, width=width, height=height)\n"
+            "fig10 = figures.robot_snapshots(images, shots / arm.rate)\n"
+            "fig11 = figures.robot_tracking(arm.tip_planned, arm.tip_executed, arm.inserted, arm.rcm,\n"
+            "                               g, arm.rate, arm.shaft_rcm_distance(),\n"
+            "                               shafts=arm.shaft_segments(shots))",
+            'frames = np.linspace(0, len(arm.q) - 1, robot["frames"]).round().astype(int)\n'
+            "movie = arm_sim.render(arm, frames, width=width, height=height)",
+            "metrics = {\n"
+            '    "robot": arm.robot, "tool_length_m": arm.tool_length, "rate_hz": arm.rate,\n'
+            "    **arm.metrics(),\n"
+            '    **pipeline.passage(learning.trajectory, rcm_new, g, prefix="path_"),\n'
+            "}\n"
+            'data = {"tip_planned": arm.tip_planned, "tip_executed": arm.tip_executed,\n'
+            '        "tool_axis": arm.tool_axis, "axis_planned": arm.axis_planned,\n'
+            '        "inserted": arm.inserted, "rcm": arm.rcm, "goal": g, "q": arm.q,\n'
+            '        "q_planned": arm.q_planned, "q_limits": arm.q_limits,\n'
+            '        "time": np.arange(len(arm.q)) / arm.rate, "snapshots": shots}\n'
+            'results.save(results_dir, "robot_run",\n'
+            '             figures={"fig10_robot_snapshots": fig10, "fig11_robot_tracking": fig11},\n'
+            '             animations={"fig10_robot_run": (movie, robot["fps"])},\n'
+            "             data=data, metrics=metrics)\n"
+            "metrics",
+        ],
+    ),
 }
 
 

@@ -7,6 +7,6 @@ pi2:
     n_updates: 200
     noise_decay: 0.985
   new:
-    n_updates: 200
-    noise_decay: 0.98
+    n_updates: 300
+    noise_decay: 0.99
     compare_per_step: false

@@ -2,3 +2,5 @@
 defaults:
   - robot_schema
 name: iiwa
+# base-shoulder 0.36, shoulder-elbow 0.42, elbow-wrist 0.4, wrist-flange 0.126 m
+reach: 1.306

@@ -128,21 +128,29 @@ def _pi2_rows(repeats: int) -> list[dict]:
     X = demos.synthesize(seed=0)
     rows = []
     skill = learn_skill(X, DMP(), goal=paper.default_goal())
-    for label, K, n_steps in (
-        ("", 10, 1000),
-        ("_10x_steps", 10, 10000),
-        ("_10x_rollouts", 100, 1000),
+    x0, goal = skill.start, paper.default_goal()
+    # the original-RCM task's cost (d_X to the start-goal line, acceleration, terminal) and
+    # the new-RCM task's (d_X to the line broken at the port, the via point, terminal)
+    original = tasks.make_cost(x0, goal)
+    new = tasks.make_cost(
+        x0, goal, eta3=paper.ETA[2], rcm=paper.P_RCM_NEW, line="via_rcm", terminal_weight=1e10
+    )
+    for label, K, n_steps, cost, task in (
+        ("", 10, 1000, original, "original-RCM"),
+        ("_10x_steps", 10, 10000, original, "original-RCM"),
+        ("_10x_rollouts", 100, 1000, original, "original-RCM"),
+        ("_new_rcm", 10, 1000, new, "new-RCM"),
+        ("_new_rcm_k40", 40, 1000, new, "new-RCM"),
     ):
         dmp = DMP(30, n_steps=n_steps)
         omega = skill.omega  # shape only matters for timing
-        x0, goal = skill.start, paper.default_goal()
-        cost = tasks.make_cost(x0, goal, eta3=paper.ETA[2], rcm=paper.P_RCM_NEW)
         learner = PI2(dmp, cost, x0, n_rollouts=K, noise=0.02)
         rng, a = np.random.default_rng(2), np.ones(3)
         rows.append(
             {
                 "name": f"pi2_update{label}",
-                "what": f"one update of Algorithm 1, K = {K}, {n_steps} steps, 3-D",
+                "what": f"one update of Algorithm 1, K = {K}, {n_steps} steps, 3-D, "
+                f"the {task} cost",
                 "ours_s": median_time(
                     lambda: learner.update(omega, goal, 0.02, 0.0, a, rng, with_mean=False),  # noqa: B023
                     repeats,
@@ -158,7 +166,7 @@ def _pi2_rows(repeats: int) -> list[dict]:
     rows.append(
         {
             "name": "pi2_learning",
-            "what": "a whole new_rcm run (paper settings)",
+            "what": "a whole new_rcm run (paper settings: K = 40, 600 updates)",
             "ours_s": median_time(learning, 3, min_time=0.0),
             "peer": None,
             "peer_s": None,
@@ -167,10 +175,58 @@ def _pi2_rows(repeats: int) -> list[dict]:
     return rows
 
 
+def _robot_rows(repeats: int) -> list[dict]:
+    import pybullet as p
+
+    from . import robot
+
+    skill = learn_skill(demos.synthesize(seed=0), DMP(), goal=paper.default_goal())
+    path = tasks.new_rcm(skill, x0=skill.start, goal=paper.default_goal(), seed=0).trajectory
+    rate, substeps = 50.0, 20
+    n = max(3, repeats // 5)
+    ours = float(
+        np.median(
+            [
+                robot.run(path, paper.P_RCM_NEW, rate=rate, substeps=substeps).wall_time
+                for _ in range(n)
+            ]
+        )
+    )
+
+    def bare() -> float:
+        """The same scene and physics steps, nothing else: no commands, no contact queries."""
+        with robot.bullet() as c:
+            model = robot.load_robot(c, "lwr4plus", tool_length=0.25, tool_diameter=0.005)
+            scene = robot.build_scene(c, paper.P_RCM_NEW, path[-1])
+            p.setCollisionFilterPair(model.body, scene["table"], -1, -1, 0, physicsClientId=c)
+            p.setPhysicsEngineParameter(
+                fixedTimeStep=1.0 / (rate * substeps), numSolverIterations=10, physicsClientId=c
+            )
+            model.set_q(np.zeros(7))
+            start = time.perf_counter()
+            for _ in range(len(path) * substeps):
+                p.stepSimulation(physicsClientId=c)
+            return time.perf_counter() - start
+
+    simulated = len(path) / rate
+    return [
+        {
+            "name": "robot_execution",
+            "what": f"the learned puncture on the LWR4+, {simulated:.0f} s simulated "
+            f"({len(path)} samples at {rate:.0f} Hz, {substeps} physics steps each); "
+            "real-time factor = simulated / these",
+            "ours_s": ours,
+            "peer": "PyBullet stepSimulation alone, same scene and steps",
+            "peer_s": float(np.median([bare() for _ in range(n)])),
+        }
+    ]
+
+
 def run(repeats: int = 15) -> list[dict]:
     """Measure every row; returns the rows."""
     with threadpool_limits(limits=1, user_api="blas"):
-        return _dmp_rows(repeats) + _gmr_rows(repeats) + _pi2_rows(repeats)
+        rows = _dmp_rows(repeats) + _gmr_rows(repeats) + _pi2_rows(repeats)
+        return rows + _robot_rows(repeats)
 
 
 def format_table(rows: list[dict]) -> str:

@@ -25,6 +25,7 @@ NOTEBOOKS = {
     "gmr_regression": "03_gmr_regression",
     "pi2_original_rcm": "04_pi2_original_rcm",
     "pi2_new_rcm": "05_pi2_new_rcm",
+    "robot_run": "06_robot_run",
 }
 
 
@@ -65,7 +66,7 @@ class DMPConfig:
     """The DMP of eq. (1) (:class:`rcmskill.dmp.DMP`); ``k_v`` null means sqrt(2 k_p)."""
 
     n_basis: int = 30
-    width: float = 1.3
+    width: float = 2.0
     alpha_s: float = paper.ALPHA_S
     k_p: float = paper.K_P
     k_v: float | None = None
@@ -91,6 +92,8 @@ class OriginalTask:
     """PI2 on the original RCM (Fig. 6, :func:`rcmskill.tasks.original_rcm`)."""
 
     n_updates: int = 600
+    n_rollouts: int = 10
+    lam: float = paper.LAMBDA
     noise: float = 0.003
     noise_decay: float = 0.995
     learn_goal: bool = True
@@ -103,9 +106,16 @@ class OriginalTask:
 
 @dataclass
 class NewTask:
-    """PI2 on the new RCM (Figs. 7-9, :func:`rcmskill.tasks.new_rcm`)."""
+    """PI2 on the new RCM (Figs. 7-9, :func:`rcmskill.tasks.new_rcm`).
+
+    More rollouts and a lower ``lam`` than the original task: each update then averages many
+    rollouts instead of copying the best one, so the exploration of the early basis functions,
+    which the via point's cost does not judge, averages out instead of random-walking (README).
+    """
 
     n_updates: int = 600
+    n_rollouts: int = 40
+    lam: float = 3.0
     noise: float = 0.02
     noise_decay: float = 0.993
     learn_goal: bool = False
@@ -121,8 +131,6 @@ class NewTask:
 class PI2Config:
     """Settings shared by both tasks, then each task's own."""
 
-    n_rollouts: int = 10
-    lam: float = paper.LAMBDA
     control_weight: float = 1.0
     n_reuse: int = 0
     eta1: float = paper.ETA[0]
@@ -135,12 +143,23 @@ class PI2Config:
 
 @dataclass
 class RobotConfig:
-    """The robot of Figs. 10-11 (:mod:`rcmskill.robot`)."""
+    """The robot of Figs. 10-11 (:mod:`rcmskill.robot`).
+
+    The learned path's samples are played at ``rate`` Hz, each one joint-position
+    command followed by ``substeps`` physics steps; ``frames`` evenly spaced
+    samples make the GIF, played at ``fps``; images are ``image`` = [width, height]
+    pixels.
+    """
 
     name: str = "lwr4plus"
     tool_length: float = 0.25
     tool_diameter: float = 0.006
     reach: float = paper.REACH
+    rate: float = 50.0
+    substeps: int = 20
+    frames: int = 60
+    fps: float = 12.0
+    image: list[int] = field(default_factory=lambda: [480, 360])
 
 
 @dataclass

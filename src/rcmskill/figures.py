@@ -24,6 +24,8 @@ __all__ = [
     "learning_process",
     "last_samples",
     "reproductions_3d",
+    "robot_snapshots",
+    "robot_tracking",
     "style",
 ]
 
@@ -281,7 +283,8 @@ def last_samples(samples, mean, rcm, new_rcm, goal):
         fig.subplots_adjust(wspace=0.4)
         ax = _axes3d(fig, 121)
         for i, s in enumerate(samples):
-            ax.plot(*s.T, lw=0.7, label=f"sample {i + 1}")
+            label = f"sample {i + 1}" if len(samples) <= 10 else None
+            ax.plot(*s.T, lw=0.7, label=label if i or label else f"{len(samples)} samples")
         ax.plot(*mean.T, color="k", lw=1.4, ls="--", label="mean")
         _points(ax, rcm, goal, new_rcm)
         _equal(ax, samples)
@@ -316,4 +319,91 @@ def cost_by_iteration(cost, label="mean rollout", others=None):
         ax.set_ylabel("cost S of the mean rollout")
         ax.set_title("Fig. 9: cost by iteration, new RCM task")
         ax.legend()
+    return fig
+
+
+def robot_snapshots(images, times, title="Fig. 10: the autonomous puncture"):
+    """Fig. 10: rendered snapshots of the robot run, numbered 1-6 as in the paper.
+
+    images : sequence of uint8 arrays, shape (height, width, 3); times : seconds, shape (n,).
+    """
+    n = len(images)
+    cols = min(3, n)
+    rows = -(-n // cols)
+    h, w = np.shape(images[0])[:2]
+    with style():
+        fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.4 * cols * h / w * rows / cols))
+        axes = np.atleast_1d(axes).ravel()
+        for i, ax in enumerate(axes):
+            ax.axis("off")
+            if i >= n:
+                continue
+            ax.imshow(images[i])
+            ax.text(
+                0.03,
+                0.95,
+                str(i + 1),
+                transform=ax.transAxes,
+                va="top",
+                ha="left",
+                fontsize=13,
+                fontweight="bold",
+                color="white",
+                bbox={"boxstyle": "circle", "facecolor": "k", "alpha": 0.7},
+            )
+            ax.set_title(f"t = {times[i]:.2f} s", fontsize=8)
+        fig.suptitle(title)
+        fig.tight_layout()
+    return fig
+
+
+def robot_tracking(planned, executed, inserted, rcm, goal, rate, shaft_distance, shafts=()):
+    """Fig. 11: the planned and the executed tip path, in 3-D and per axis over time.
+
+    planned, executed : shape (n, 3), m; inserted : bool, shape (n,); rate : samples per second;
+    shaft_distance : the shaft's distance from the RCM, shape (n,), m; shafts : the executed
+    shaft at a few samples, shape (m, 2, 3) (tip, flange end), drawn in 3-D.
+    """
+    t = np.arange(len(planned)) / rate
+    with style():
+        fig = plt.figure(figsize=(11.5, 5.6))
+        grid = fig.add_gridspec(4, 2, width_ratios=(1.0, 1.15), wspace=0.25, hspace=0.15)
+        ax = fig.add_subplot(grid[:, 0], projection="3d")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_zlabel("z (m)")
+        ax.view_init(18, -60)
+        for i, seg in enumerate(shafts):
+            ax.plot(*np.asarray(seg).T, color="0.55", lw=0.8, label="shaft" if i == 0 else None)
+        ax.plot(*planned.T, color="k", lw=2.4, alpha=0.35, label="planned (learned path)")
+        ax.plot(*executed.T, color="tab:blue", lw=1.0, label="executed (PyBullet)")
+        ax.scatter(*rcm, color=NEW_RCM_COLOUR, marker="D", s=30, depthshade=False, label="RCM")
+        ax.scatter(*goal, color=GOAL_COLOUR, marker="*", s=40, depthshade=False, label="goal g")
+        _equal(ax, np.concatenate([planned, executed, np.reshape(shafts, (-1, 3))]))
+        ax.legend(loc="upper left", fontsize=7)
+        ax.set_title("Fig. 11: planned and executed tip path")
+        entry = t[np.argmax(inserted)] if inserted.any() else None
+        rows = []
+        for d in range(3):
+            a = fig.add_subplot(grid[d, 1], sharex=rows[0] if rows else None)
+            a.plot(t, 1e3 * planned[:, d], color="k", lw=2.4, alpha=0.35, label="planned")
+            a.plot(t, 1e3 * executed[:, d], color="tab:blue", lw=1.0, label="executed")
+            a.axhline(1e3 * rcm[d], color=NEW_RCM_COLOUR, lw=0.8, ls=":", label="RCM")
+            a.set_ylabel(f"{'xyz'[d]} (mm)")
+            rows.append(a)
+        err = fig.add_subplot(grid[3, 1], sharex=rows[0])
+        err.semilogy(t, 1e3 * np.linalg.norm(executed - planned, axis=1), label="tip error")
+        shaft = np.where(inserted, shaft_distance, np.nan)
+        err.semilogy(t, 1e3 * shaft, color=NEW_RCM_COLOUR, label="shaft to RCM, inserted")
+        err.set_ylabel("mm")
+        err.set_xlabel("time (s)")
+        err.legend(loc="lower right", fontsize=7, ncol=2)
+        rows.append(err)
+        for a in rows:
+            if entry is not None:
+                a.axvline(entry, color="0.5", lw=0.8, ls="--")
+            if a is not err:
+                a.tick_params(labelbottom=False)
+        rows[0].legend(loc="lower left", fontsize=7, ncol=3)
+        rows[0].set_title("per axis over time (dashed: the tip passes the RCM)")
     return fig

@@ -32,6 +32,7 @@ __all__ = [
     "original_rcm",
     "passage",
     "random_starts",
+    "robot_run",
     "seeds",
 ]
 
@@ -171,8 +172,8 @@ def _common(pi2: dict, robot: dict, task: dict, seed: np.random.Generator) -> di
         "eta2": float(pi2["eta2"]),
         "sample_time": float(pi2["sample_time"]),
         "reach": float(robot["reach"]),
-        "n_rollouts": int(pi2["n_rollouts"]),
-        "lam": float(pi2["lam"]),
+        "n_rollouts": int(task["n_rollouts"]),
+        "lam": float(task["lam"]),
         "control_weight": float(pi2["control_weight"]),
         "n_reuse": int(pi2["n_reuse"]),
         "terminal_weight": float(task["terminal_weight"]),
@@ -215,6 +216,56 @@ def new_rcm(
         line=str(task["line"]),
         **_common(pi2, robot, task, seeds(seed)["new"]),
     )
+
+
+def robot_run(learned: Learned, pi2: dict, rcm: dict, robot: dict, seed: int):
+    """Figs. 10-11: learn the new-RCM path (as :func:`new_rcm`) and execute it on the arm.
+
+    Returns
+    -------
+    learning : LearningResult
+        The new-RCM run whose final mean path the arm follows.
+    run : rcmskill.robot.RobotRun
+        What the simulation recorded.
+    """
+    from . import robot as arm  # PyBullet only where the robot is needed
+
+    learning = new_rcm(learned, pi2, rcm, robot, seed)
+    run = arm.run(
+        learning.trajectory,
+        np.asarray(rcm["new"], dtype=float),
+        robot=str(robot["name"]),
+        tool_length=float(robot["tool_length"]),
+        tool_diameter=float(robot["tool_diameter"]),
+        rate=float(robot["rate"]),
+        substeps=int(robot["substeps"]),
+    )
+    return learning, run
+
+
+def _check_robot(section: dict) -> None:
+    from . import robot as arm
+
+    try:
+        arm.check_options(
+            robot=section["name"],
+            tool_length=float(section["tool_length"]),
+            tool_diameter=float(section["tool_diameter"]),
+            rate=float(section["rate"]),
+            substeps=section["substeps"],
+        )
+    except ValueError as e:
+        # the messages start with the option's name; the config calls ``robot`` ``name``
+        message = str(e)
+        message = "name" + message[5:] if message.startswith("robot ") else message
+        raise ValueError(f"robot.{message}") from None
+    if int(section["frames"]) < 6:
+        raise ValueError(f"robot.frames must be >= 6 (Fig. 10 has six), got {section['frames']}")
+    if not float(section["fps"]) > 0:
+        raise ValueError(f"robot.fps must be > 0, got {section['fps']}")
+    image = list(section["image"])
+    if len(image) != 2 or min(image) < 8:
+        raise ValueError(f"robot.image must be [width, height], each >= 8 pixels, got {image}")
 
 
 def check_settings(cfg: dict) -> None:
@@ -267,11 +318,11 @@ def check_settings(cfg: dict) -> None:
                 make_dmp(cfg["dmp"], n_samples),
                 None,
                 np.zeros(3),
-                n_rollouts=p["n_rollouts"],
+                n_rollouts=task["n_rollouts"],
                 noise=task["noise"],
                 noise_decay=task["noise_decay"],
                 goal_noise=task["goal_noise"],
-                lam=p["lam"],
+                lam=task["lam"],
                 control_weight=p["control_weight"],
                 n_reuse=p["n_reuse"],
             )
@@ -279,5 +330,6 @@ def check_settings(cfg: dict) -> None:
             raise ValueError(f"pi2.{name}: {e}") from None
         if int(task["n_updates"]) < 1:
             raise ValueError(f"pi2.{name}.n_updates must be >= 1, got {task['n_updates']}")
+    _check_robot(cfg["robot"])
     if cfg["demos"]["kind"] == "file":
         demos_mod.load(cfg["demos"]["path"], n_samples=n_samples)

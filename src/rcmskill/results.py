@@ -4,6 +4,7 @@ Layout of a results folder::
 
     notebooks/NN_name.ipynb     executed copies
     figures/figNN_what.png|pdf  the paper's figures
+    figures/figNN_what.gif      animations (the robot run)
     data/<name>.npz             the arrays behind each figure
     metrics.json                {notebook name: {metric: value}}
     config.yaml                 the composed config of the run
@@ -21,18 +22,23 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["commit", "discard", "read_metrics", "save", "stage"]
+__all__ = ["commit", "discard", "read_metrics", "save", "save_gif", "stage"]
+
+
+_UMASK = os.umask(0o022)  # read once (umask can only be read by setting it) ...
+os.umask(_UMASK)  # ... and put back
 
 
 def _atomic_write(path: Path, write) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_UMASK)  # as open() would make it, not mkstemp's 0600
     try:
         write(tmp)
         os.replace(tmp, path)
@@ -53,6 +59,44 @@ def _plain(value):
     return value
 
 
+def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float = 20.0) -> Path:
+    """Write frames as an animated GIF that loops.
+
+    Parameters
+    ----------
+    frames : sequence of ndarray of uint8, shape (height, width, 3)
+        The images, all of one size.
+    path : str or Path
+        Output file.
+    fps : float
+        Frames per second.
+
+    Returns
+    -------
+    path : Path
+    """
+    from PIL import Image
+
+    if len(frames) == 0:
+        raise ValueError("frames is empty")
+    if not fps > 0:
+        raise ValueError(f"fps must be positive, got {fps}")
+    shapes = {np.shape(f) for f in frames}
+    if len(shapes) != 1 or len(next(iter(shapes))) != 3 or next(iter(shapes))[2] != 3:
+        raise ValueError(f"frames must share one shape (height, width, 3), got {sorted(shapes)}")
+    images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
+    path = Path(path)
+    images[0].save(
+        path,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=round(1000.0 / fps),
+        loop=0,
+    )
+    return path
+
+
 def read_metrics(results_dir: str | os.PathLike) -> dict:
     """``metrics.json`` of a results folder, or ``{}``."""
     path = Path(results_dir) / "metrics.json"
@@ -66,6 +110,7 @@ def save(
     figures: Mapping | None = None,
     data: Mapping[str, np.ndarray] | None = None,
     metrics: Mapping | None = None,
+    animations: Mapping[str, tuple[Sequence[np.ndarray], float]] | None = None,
 ) -> dict[str, list[str]]:
     """Save a notebook's figures, arrays and metrics.
 
@@ -82,6 +127,9 @@ def save(
     metrics : mapping of str to number
         Merged into ``metrics.json`` under ``name`` (locked against a notebook
         running beside this one).
+    animations : mapping of str to (frames, fps)
+        ``figNN_what`` -> RGB frames (uint8, (height, width, 3)) and frames per
+        second; saved as ``figures/figNN_what.gif`` (:func:`save_gif`).
 
     Returns
     -------
@@ -95,6 +143,10 @@ def save(
             path = root / "figures" / f"{stem}.{ext}"
             _atomic_write(path, lambda tmp, fig=fig, ext=ext: fig.savefig(tmp, format=ext))
             written["figures"].append(str(path))
+    for stem, (frames, fps) in (animations or {}).items():
+        path = root / "figures" / f"{stem}.gif"
+        _atomic_write(path, lambda tmp, fr=frames, fps=fps: save_gif(fr, tmp, fps))
+        written["figures"].append(str(path))
     if data:
         arrays = {k: np.asarray(v) for k, v in data.items()}
         path = root / "data" / f"{name}.npz"

@@ -35,11 +35,12 @@ __all__ = [
     "RobotRun",
     "bullet",
     "build_scene",
+    "check_options",
+    "key_samples",
     "load_robot",
     "rcm_axes",
     "render",
     "run",
-    "save_gif",
     "solve_ik",
 ]
 
@@ -154,6 +155,40 @@ class RobotModel:
         return s[4], (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
+def check_options(
+    *,
+    robot: str = "lwr4plus",
+    tool_length: float = 0.25,
+    tool_diameter: float = 0.005,
+    rate: float = 50.0,
+    substeps: int = 20,
+    port_width: float = 0.025,
+) -> None:
+    """Refuse a bad robot setting, naming it (the checks :func:`run` makes before it starts).
+
+    Parameters are those of :func:`run`.
+
+    Raises
+    ------
+    ValueError
+        Naming the setting and what it must be.
+    """
+    if robot not in ROBOTS:
+        raise ValueError(f"robot must be one of {sorted(ROBOTS)}, got {robot!r}")
+    if not (np.isfinite(tool_length) and 0.0 < tool_length <= 1.0):
+        raise ValueError(f"tool_length must be in (0, 1] m, got {tool_length}")
+    if not (np.isfinite(tool_diameter) and 0.0 < tool_diameter <= 0.05):
+        raise ValueError(f"tool_diameter must be in (0, 0.05] m, got {tool_diameter}")
+    if not (np.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate must be positive, got {rate}")
+    if int(substeps) != substeps or substeps < 1:
+        raise ValueError(f"substeps must be a positive integer, got {substeps}")
+    if tool_diameter >= port_width:
+        raise ValueError(
+            f"tool_diameter {tool_diameter} must be smaller than port_width {port_width}"
+        )
+
+
 def load_robot(
     client: int,
     robot: str = "lwr4plus",
@@ -176,12 +211,7 @@ def load_robot(
     -------
     model : RobotModel
     """
-    if robot not in ROBOTS:
-        raise ValueError(f"robot must be one of {sorted(ROBOTS)}, got {robot!r}")
-    if not (np.isfinite(tool_length) and 0.0 < tool_length <= 1.0):
-        raise ValueError(f"tool_length must be in (0, 1] m, got {tool_length}")
-    if not (np.isfinite(tool_diameter) and 0.0 < tool_diameter <= 0.05):
-        raise ValueError(f"tool_diameter must be in (0, 0.05] m, got {tool_diameter}")
+    check_options(robot=robot, tool_length=tool_length, tool_diameter=tool_diameter)
     spec = ROBOTS[robot]
     text = Path(spec["urdf"]).read_text()
     # the iiwa's meshes are relative to its own folder; the URDF is loaded from a temp folder
@@ -550,6 +580,12 @@ class RobotRun:
         closest = self.tip_executed - back[:, None] * self.tool_axis
         return np.linalg.norm(closest - self.rcm, axis=1)
 
+    def shaft_segments(self, samples: Sequence[int]) -> np.ndarray:
+        """The executed shaft at chosen samples: tip and flange end, shape (len(samples), 2, 3)."""
+        k = np.asarray(samples, dtype=int)
+        tip = self.tip_executed[k]
+        return np.stack([tip, tip - self.tool_length * self.tool_axis[k]], axis=1)
+
     def metrics(self) -> dict[str, float | int]:
         """What a surgeon would ask, as plain numbers.
 
@@ -601,8 +637,8 @@ def run(
     robot: str = "lwr4plus",
     tool_length: float = 0.25,
     tool_diameter: float = 0.005,
-    rate: float = 1000.0,
-    substeps: int = 1,
+    rate: float = 50.0,
+    substeps: int = 20,
     port_width: float = 0.025,
     port_tolerance: float = 0.005,
     solver_iterations: int = 10,
@@ -613,9 +649,11 @@ def run(
     """Execute a tip path through an RCM on a simulated arm.
 
     Solves the RCM-constrained inverse kinematics for every sample (:func:`rcm_axes`,
-    :func:`solve_ik`), then runs the physics in DIRECT mode with gravity: one joint-position
-    command per sample (``setJointMotorControlArray``, POSITION_CONTROL, the arm's joint torques),
-    ``substeps`` physics steps of ``1 / (rate * substeps)`` s each.
+    :func:`solve_ik`), then runs the physics in DIRECT mode with gravity: ``substeps`` physics
+    steps of ``1 / (rate * substeps)`` s per sample, each after a joint-position command
+    (``setJointMotorControlArray``, POSITION_CONTROL, the arm's joint torques) on the line from the
+    previous sample's joint angles to this one's, with that line's velocity; the last substep's
+    set point is the sample's own. Tracking is measured at the samples.
 
     Parameters
     ----------
@@ -628,9 +666,10 @@ def run(
     tool_length, tool_diameter : float
         The shaft, m.
     rate : float
-        Sample rate of the path, Hz.
+        Sample rate of the path, Hz: the default plays a 1000-sample path in 20 s (at the
+        demonstrations' 1 kHz the joints of the LWR4+ would need more than their torques).
     substeps : int
-        Physics steps per sample.
+        Physics steps per sample (the default: 1 kHz physics at 50 Hz).
     port_width : float
         Side of the square port, m (2.5 cm leaves a 6 mm shaft 3 mm at 45 deg through the 1 cm
         wall).
@@ -639,8 +678,8 @@ def run(
     solver_iterations : int
         PyBullet constraint-solver iterations per step.
     position_gain, velocity_gain : float
-        PyBullet's position-control gains; with both 1 the servo reaches each sample's joint
-        angles in one step as far as the joint torques allow.
+        PyBullet's position-control gains; with both 1 the servo reaches each set point in one
+        physics step as far as the joint torques allow.
     q0 : ndarray, shape (7,), optional
         Start of the IK search for the first sample (default: the best of a few elbow-up seeds).
 
@@ -649,14 +688,14 @@ def run(
     run : RobotRun
     """
     X, c = _check_path(path, rcm)
-    if not (np.isfinite(rate) and rate > 0):
-        raise ValueError(f"rate must be positive, got {rate}")
-    if int(substeps) != substeps or substeps < 1:
-        raise ValueError(f"substeps must be a positive integer, got {substeps}")
-    if tool_diameter >= port_width:
-        raise ValueError(
-            f"tool_diameter {tool_diameter} must be smaller than port_width {port_width}"
-        )
+    check_options(
+        robot=robot,
+        tool_length=tool_length,
+        tool_diameter=tool_diameter,
+        rate=rate,
+        substeps=substeps,
+        port_width=port_width,
+    )
     miss, _ = closest_approach(X, c)
     if miss > port_tolerance:
         raise ValueError(
@@ -682,28 +721,30 @@ def run(
         n, body, joints = len(X), model.body, model.joints
         contacts, shaft_contacts = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
         tool, others, states = {model.shaft, model.tip}, set(scene.values()), []
-        kp, kd, forces, commands = (
-            [position_gain] * 7,
-            [velocity_gain] * 7,
-            model.forces.tolist(),
-            q_plan.tolist(),
-        )
+        kp, kd, forces = [position_gain] * 7, [velocity_gain] * 7, model.forces.tolist()
+        # the servo's set points at the physics rate: linear in time between the samples, with
+        # their velocity (as an arm's controller interpolates a slower trajectory)
+        step = np.diff(q_plan, axis=0, prepend=q_plan[:1])  # (n, 7)
+        frac = np.arange(1, substeps + 1)[:, None, None] / substeps
+        commands = (q_plan[None] - (1.0 - frac) * step[None]).transpose(1, 0, 2).tolist()
+        speeds = (step * rate).tolist()
         gc_was_on = gc.isenabled()
         gc.disable()  # no collector pauses in the timed loop
         try:
             t0 = time.perf_counter()
             for k in range(n):
-                p.setJointMotorControlArray(
-                    body,
-                    joints,
-                    p.POSITION_CONTROL,
-                    targetPositions=commands[k],
-                    forces=forces,
-                    positionGains=kp,
-                    velocityGains=kd,
-                    physicsClientId=client,
-                )
-                for _ in range(substeps):
+                for target in commands[k]:
+                    p.setJointMotorControlArray(
+                        body,
+                        joints,
+                        p.POSITION_CONTROL,
+                        targetPositions=target,
+                        targetVelocities=speeds[k],
+                        forces=forces,
+                        positionGains=kp,
+                        velocityGains=kd,
+                        physicsClientId=client,
+                    )
                     p.stepSimulation(physicsClientId=client)
                 states.append(p.getJointStates(body, joints, physicsClientId=client))
                 for cp in p.getContactPoints(body, physicsClientId=client):
@@ -758,6 +799,31 @@ def run(
     )
 
 
+def key_samples(inserted: np.ndarray, n: int = 6) -> np.ndarray:
+    """Samples to show a run by (Fig. 10): evenly over the approach and over the insertion.
+
+    Parameters
+    ----------
+    inserted : ndarray of bool, shape (n_steps,)
+        Tip past the incision (:attr:`RobotRun.inserted`).
+    n : int
+        How many (>= 2): ``n // 2`` from the start to the passage, the passage included, the
+        rest evenly after it up to the last sample.
+
+    Returns
+    -------
+    samples : ndarray of int, shape (n,)
+    """
+    inserted = np.asarray(inserted, dtype=bool)
+    if n < 2 or len(inserted) < n:
+        raise ValueError(f"n must be in [2, {len(inserted)}], got {n}")
+    last = len(inserted) - 1
+    k = int(np.argmax(inserted)) - 1 if inserted.any() else last // 2
+    before = np.linspace(0, k, n // 2)
+    after = np.linspace(k, last, n - n // 2 + 1)[1:]
+    return np.unique(np.round(np.r_[before, after]).astype(int))
+
+
 def render(
     result: RobotRun,
     samples: Sequence[int],
@@ -765,9 +831,9 @@ def render(
     width: int = 480,
     height: int = 360,
     target: Sequence[float] | None = None,
-    distance: float = 1.2,
+    distance: float = 1.1,
     yaw: float = 180.0,
-    pitch: float = -20.0,
+    pitch: float = -8.0,
     fov: float = 45.0,
     cutaway: bool = True,
 ) -> list[np.ndarray]:
@@ -785,7 +851,7 @@ def render(
         The point the camera looks at (default: between the shoulder and the RCM).
     distance, yaw, pitch, fov : float
         Camera distance (m), yaw, pitch and vertical field of view (deg); the default looks
-        from +y across the phantom at the arm.
+        from +y, nearly level, across the phantom (through its cut-away wall) at the arm.
     cutaway : bool
         Leave out the phantom wall facing the default camera so the tip shows inside.
 
@@ -800,7 +866,7 @@ def render(
     if width < 8 or height < 8:
         raise ValueError(f"width and height must be at least 8 pixels, got {width} x {height}")
     if target is None:
-        target = (result.rcm + np.array([0.0, 0.0, 0.31])) / 2.0 + np.array([0.0, 0.0, 0.1])
+        target = (result.rcm + np.array([0.0, 0.0, 0.31])) / 2.0 + np.array([0.0, 0.0, 0.13])
     images = []
     with bullet() as client:
         model = load_robot(
@@ -830,36 +896,3 @@ def render(
             )[2]
             images.append(np.asarray(img, dtype=np.uint8).reshape(height, width, 4)[..., :3])
     return images
-
-
-def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float = 20.0) -> Path:
-    """Write frames as an animated GIF that loops.
-
-    Parameters
-    ----------
-    frames : sequence of ndarray of uint8, shape (height, width, 3)
-        The images, all of one size.
-    path : str or Path
-        Output file.
-    fps : float
-        Frames per second.
-
-    Returns
-    -------
-    path : Path
-    """
-    from PIL import Image
-
-    if len(frames) == 0:
-        raise ValueError("frames is empty")
-    if not fps > 0:
-        raise ValueError(f"fps must be positive, got {fps}")
-    shapes = {np.shape(f) for f in frames}
-    if len(shapes) != 1 or len(next(iter(shapes))) != 3 or next(iter(shapes))[2] != 3:
-        raise ValueError(f"frames must share one shape (height, width, 3), got {sorted(shapes)}")
-    images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
-    path = Path(path)
-    images[0].save(
-        path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0
-    )
-    return path
