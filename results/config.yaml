@@ -25,7 +25,7 @@ demos:
   rate: 1000.0
 dmp:
   n_basis: 30
-  width: 1.3
+  width: 2.0
   alpha_s: 0.01
   k_p: 1.0
   k_v: null
@@ -40,8 +40,6 @@ gmm:
   init: time
   covariance: paper
 pi2:
-  n_rollouts: 10
-  lam: 10.0
   control_weight: 1.0
   n_reuse: 0
   eta1: 1000000.0
@@ -50,6 +48,8 @@ pi2:
   sample_time: 0.001
   original:
     n_updates: 600
+    n_rollouts: 10
+    lam: 10.0
     noise: 0.003
     noise_decay: 0.995
     learn_goal: true
@@ -65,6 +65,8 @@ pi2:
     - -1
   new:
     n_updates: 600
+    n_rollouts: 40
+    lam: 3.0
     noise: 0.02
     noise_decay: 0.993
     learn_goal: false
@@ -84,6 +86,13 @@ robot:
   tool_length: 0.25
   tool_diameter: 0.006
   reach: 1.1785
+  rate: 50.0
+  substeps: 20
+  frames: 60
+  fps: 12.0
+  image:
+  - 480
+  - 360
 paths:
   results: results
   notebooks: null
@@ -112,4 +121,5 @@ notebooks:
 - gmr_regression
 - pi2_original_rcm
 - pi2_new_rcm
+- robot_run
 jobs: 2
