@@ -264,9 +264,10 @@ def test_key_samples_cover_approach_passage_and_insertion():
     ],
 )
 def test_check_options_names_the_bad_setting(option, value, match):
+    good = dict(robot="lwr4plus", tool_length=0.25, tool_diameter=0.006, rate=50.0, substeps=20)
+    robot.check_options(**good)
     with pytest.raises(ValueError, match=match):
-        robot.check_options(**{option: value})
-    robot.check_options()  # the defaults are fine
+        robot.check_options(**{**good, option: value})
 
 
 @pytest.fixture(scope="module")

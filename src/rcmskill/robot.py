@@ -155,14 +155,27 @@ class RobotModel:
         return s[4], (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
+def _check_tool(robot: str, tool_length: float, tool_diameter: float) -> None:
+    if robot not in ROBOTS:
+        raise ValueError(f"robot must be one of {sorted(ROBOTS)}, got {robot!r}")
+    if not (np.isfinite(tool_length) and 0.0 < tool_length <= 1.0):
+        raise ValueError(f"tool_length must be in (0, 1] m, got {tool_length}")
+    if not (np.isfinite(tool_diameter) and 0.0 < tool_diameter <= 0.05):
+        raise ValueError(f"tool_diameter must be in (0, 0.05] m, got {tool_diameter}")
+
+
+#: Side of the phantom's square port, m (the default of :func:`run`).
+PORT_WIDTH = 0.025
+
+
 def check_options(
     *,
-    robot: str = "lwr4plus",
-    tool_length: float = 0.25,
-    tool_diameter: float = 0.005,
-    rate: float = 50.0,
-    substeps: int = 20,
-    port_width: float = 0.025,
+    robot: str,
+    tool_length: float,
+    tool_diameter: float,
+    rate: float,
+    substeps: int,
+    port_width: float = PORT_WIDTH,
 ) -> None:
     """Refuse a bad robot setting, naming it (the checks :func:`run` makes before it starts).
 
@@ -173,12 +186,7 @@ def check_options(
     ValueError
         Naming the setting and what it must be.
     """
-    if robot not in ROBOTS:
-        raise ValueError(f"robot must be one of {sorted(ROBOTS)}, got {robot!r}")
-    if not (np.isfinite(tool_length) and 0.0 < tool_length <= 1.0):
-        raise ValueError(f"tool_length must be in (0, 1] m, got {tool_length}")
-    if not (np.isfinite(tool_diameter) and 0.0 < tool_diameter <= 0.05):
-        raise ValueError(f"tool_diameter must be in (0, 0.05] m, got {tool_diameter}")
+    _check_tool(robot, tool_length, tool_diameter)
     if not (np.isfinite(rate) and rate > 0):
         raise ValueError(f"rate must be positive, got {rate}")
     if int(substeps) != substeps or substeps < 1:
@@ -211,7 +219,7 @@ def load_robot(
     -------
     model : RobotModel
     """
-    check_options(robot=robot, tool_length=tool_length, tool_diameter=tool_diameter)
+    _check_tool(robot, tool_length, tool_diameter)
     spec = ROBOTS[robot]
     text = Path(spec["urdf"]).read_text()
     # the iiwa's meshes are relative to its own folder; the URDF is loaded from a temp folder
@@ -639,7 +647,7 @@ def run(
     tool_diameter: float = 0.005,
     rate: float = 50.0,
     substeps: int = 20,
-    port_width: float = 0.025,
+    port_width: float = PORT_WIDTH,
     port_tolerance: float = 0.005,
     solver_iterations: int = 10,
     position_gain: float = 1.0,
