@@ -89,7 +89,7 @@ robot:
   rate: 50.0
   substeps: 20
   frames: 60
-  fps: 12.0
+  fps: 10.0
   image:
   - 480
   - 360

@@ -108,6 +108,10 @@ def test_the_command_line_refuses_a_misspelt_key_before_writing(tmp_path):
         ("pi2.new.noise=-1", "noise"),
         ("notebooks=[fig_everything]", "fig_everything"),
         ("pi2.new.n_rollouts=1", "n_rollouts"),
+        ("robot.name=ur5", "robot.name"),
+        ("robot.image=[480]", "robot.image"),
+        ("robot.frames=1", "robot.frames"),
+        ("robot.rate=0", "robot.rate"),
     ],
 )
 def test_bad_settings_are_refused_before_anything_is_written(tmp_path, override, named):
@@ -202,7 +206,8 @@ def test_quick_pipeline_makes_every_figure_array_and_metric(quick_run):
     np.testing.assert_allclose(np.linalg.norm(arm["tool_axis"], axis=1), 1.0, atol=1e-6)
     assert np.all(np.abs(arm["q_limits"]) < 3.2)  # radians
     with Image.open(out / "figures" / "fig10_robot_run.gif") as gif:
-        assert gif.n_frames == composed()["robot"]["frames"]
+        # Pillow merges identical consecutive frames (the arm resting at the goal)
+        assert composed()["robot"]["frames"] // 2 <= gif.n_frames <= composed()["robot"]["frames"]
     robot_metrics = metrics["robot_run"]
     for key in (
         "tip_rms_mm",

@@ -66,13 +66,24 @@ def test_save_writes_every_kind_and_merges_metrics(tmp_path):
         assert gif.n_frames == 3
 
 
-def test_a_failing_animation_leaves_the_earlier_file_whole(tmp_path):
-    results.save(tmp_path, "one", animations={"fig01_x": (_frames(), 5.0)})
+def test_a_bad_animation_writes_nothing_and_keeps_the_earlier_files(tmp_path):
+    results.save(tmp_path, "one", animations={"fig01_x": (_frames(), 5.0)}, metrics={"m": 1})
     before = (tmp_path / "figures" / "fig01_x.gif").read_bytes()
-    with pytest.raises(ValueError, match="fps"):
-        results.save(tmp_path, "one", animations={"fig01_x": (_frames(), -1.0)})
+    fig = plt.figure()
+    with pytest.raises(ValueError, match="animation fig01_x: fps"):
+        results.save(
+            tmp_path,
+            "one",
+            figures={"fig02_y": fig},
+            data={"a": np.arange(3)},
+            metrics={"m": 2},
+            animations={"fig01_x": (_frames(), -1.0)},
+        )
+    plt.close(fig)
     assert (tmp_path / "figures" / "fig01_x.gif").read_bytes() == before
     assert [p.name for p in (tmp_path / "figures").iterdir()] == ["fig01_x.gif"]
+    assert not (tmp_path / "data").exists()
+    assert json.loads((tmp_path / "metrics.json").read_text()) == {"one": {"m": 1}}
 
 
 def test_written_files_get_the_usual_permissions(tmp_path):
@@ -84,3 +95,17 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     os.umask(umask)
     for path in (tmp_path / "data" / "one.npz", tmp_path / "metrics.json"):
         assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
+
+
+def test_a_committed_stage_gets_the_usual_folder_permissions(tmp_path):
+    import os
+    import stat
+
+    final = tmp_path / "results"
+    work = results.stage(final)
+    results.save(work, "one", metrics={"m": 1})
+    results.commit(work, final)
+    umask = os.umask(0o022)
+    os.umask(umask)
+    assert stat.S_IMODE(final.stat().st_mode) == 0o777 & ~umask
+    assert json.loads((final / "metrics.json").read_text()) == {"one": {"m": 1}}

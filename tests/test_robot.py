@@ -251,6 +251,10 @@ def test_key_samples_cover_approach_passage_and_insertion():
     assert robot.key_samples(inserted, n=4).tolist() == [0, 400, 700, 999]
     with pytest.raises(ValueError, match="n must be in"):
         robot.key_samples(inserted[:3], n=6)
+    # a path inserted from its first sample: no room before the passage
+    with pytest.raises(ValueError, match="no room for 3 distinct samples before"):
+        robot.key_samples(np.ones(10, dtype=bool))
+    assert robot.key_samples(np.r_[np.zeros(8, bool), np.ones(12, bool)]).min() >= 0
 
 
 @pytest.mark.parametrize(
@@ -298,6 +302,7 @@ def test_the_learned_path_is_executed_within_the_acceptance_numbers(learned_run)
     assert m["shaft_rcm_max_mm"] <= 1.0
     assert np.all(run.q > run.q_limits[:, 0]) and np.all(run.q < run.q_limits[:, 1])
     assert m["contacts"] == 0
-    assert np.all(np.abs(run.torques) <= run.torque_limits + 1e-6)
+    # PyBullet caps the motor torques at the limits; the test is that they never get near them
+    assert np.abs(run.torques / run.torque_limits).max() < 0.8
     # the shaft enters the port: inserted samples lie below the wall's top
     assert np.all(run.tip_executed[run.inserted, 2] < paper.P_RCM_NEW[2] + 0.005)

@@ -126,7 +126,7 @@ CELLS = {
             "}\n"
             'results.save(results_dir, "pi2_original_rcm", figures={"fig06_learning_original_rcm": fig6},\n'
             '             data={"final_trajectory": run.trajectory, "rcm": rcm_original, "goal": g,\n'
-            '                   "cost": run.cost, "samples": run.samples, "means": run.means,\n'
+            '                   "cost": run.cost, "samples": run.samples.astype(np.float32), "means": run.means,\n'
             '                   "snapshot_updates": run.snapshot_updates, "spread": run.spread,\n'
             '                   "omega": run.omega, "start": learned.start},\n'
             "             metrics=metrics)\n"
@@ -163,7 +163,7 @@ CELLS = {
             "if literal is not None:\n"
             '    metrics.update(pipeline.passage(literal.trajectory, rcm_new, g, prefix="per_step_"))\n'
             'data = {"final_trajectory": run.trajectory, "rcm": rcm_new, "goal": g, "cost": run.cost,\n'
-            '        "samples": run.samples, "means": run.means,\n'
+            '        "samples": run.samples.astype(np.float32), "means": run.means,\n'
             '        "snapshot_updates": run.snapshot_updates, "omega": run.omega,\n'
             '        "start": learned.start}\n'
             "if literal is not None:\n"

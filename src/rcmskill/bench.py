@@ -184,25 +184,19 @@ def _robot_rows(repeats: int) -> list[dict]:
     path = tasks.new_rcm(skill, x0=skill.start, goal=paper.default_goal(), seed=0).trajectory
     rate, substeps = 50.0, 20
     n = max(3, repeats // 5)
-    ours = float(
-        np.median(
-            [
-                robot.run(path, paper.P_RCM_NEW, rate=rate, substeps=substeps).wall_time
-                for _ in range(n)
-            ]
-        )
-    )
+    runs = [robot.run(path, paper.P_RCM_NEW, rate=rate, substeps=substeps) for _ in range(n)]
+    ours = float(np.median([r.wall_time for r in runs]))
 
     def bare() -> float:
-        """The same scene and physics steps, nothing else: no commands, no contact queries."""
+        """The same scene, start pose and physics steps; no commands, no contact queries."""
         with robot.bullet() as c:
-            model = robot.load_robot(c, "lwr4plus", tool_length=0.25, tool_diameter=0.005)
+            model = robot.load_robot(c, "lwr4plus", tool_length=0.25, tool_diameter=0.006)
             scene = robot.build_scene(c, paper.P_RCM_NEW, path[-1])
             p.setCollisionFilterPair(model.body, scene["table"], -1, -1, 0, physicsClientId=c)
             p.setPhysicsEngineParameter(
                 fixedTimeStep=1.0 / (rate * substeps), numSolverIterations=10, physicsClientId=c
             )
-            model.set_q(np.zeros(7))
+            model.set_q(runs[0].q_planned[0])  # the arm holds there, the tool above the port
             start = time.perf_counter()
             for _ in range(len(path) * substeps):
                 p.stepSimulation(physicsClientId=c)

@@ -158,7 +158,7 @@ class RobotConfig:
     rate: float = 50.0
     substeps: int = 20
     frames: int = 60
-    fps: float = 12.0
+    fps: float = 10.0  # GIF frame times are in 10 ms units
     image: list[int] = field(default_factory=lambda: [480, 360])
 
 

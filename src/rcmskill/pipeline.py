@@ -243,7 +243,7 @@ def robot_run(learned: Learned, pi2: dict, rcm: dict, robot: dict, seed: int):
     return learning, run
 
 
-def _check_robot(section: dict) -> None:
+def _check_robot(section: dict, n_samples: int) -> None:
     from . import robot as arm
 
     try:
@@ -259,8 +259,11 @@ def _check_robot(section: dict) -> None:
         message = str(e)
         message = "name" + message[5:] if message.startswith("robot ") else message
         raise ValueError(f"robot.{message}") from None
-    if int(section["frames"]) < 6:
-        raise ValueError(f"robot.frames must be >= 6 (Fig. 10 has six), got {section['frames']}")
+    if not 2 <= int(section["frames"]) <= n_samples:
+        raise ValueError(
+            f"robot.frames must be in [2, {n_samples}] (one GIF frame per chosen sample of the "
+            f"path), got {section['frames']}"
+        )
     if not float(section["fps"]) > 0:
         raise ValueError(f"robot.fps must be > 0, got {section['fps']}")
     image = list(section["image"])
@@ -330,6 +333,6 @@ def check_settings(cfg: dict) -> None:
             raise ValueError(f"pi2.{name}: {e}") from None
         if int(task["n_updates"]) < 1:
             raise ValueError(f"pi2.{name}.n_updates must be >= 1, got {task['n_updates']}")
-    _check_robot(cfg["robot"])
+    _check_robot(cfg["robot"], n_samples)
     if cfg["demos"]["kind"] == "file":
         demos_mod.load(cfg["demos"]["path"], n_samples=n_samples)

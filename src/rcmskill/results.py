@@ -59,6 +59,16 @@ def _plain(value):
     return value
 
 
+def _check_frames(frames: Sequence[np.ndarray], fps: float) -> None:
+    if len(frames) == 0:
+        raise ValueError("frames is empty")
+    if not fps > 0:
+        raise ValueError(f"fps must be positive, got {fps}")
+    shapes = {np.shape(f) for f in frames}
+    if len(shapes) != 1 or len(next(iter(shapes))) != 3 or next(iter(shapes))[2] != 3:
+        raise ValueError(f"frames must share one shape (height, width, 3), got {sorted(shapes)}")
+
+
 def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float = 20.0) -> Path:
     """Write frames as an animated GIF that loops.
 
@@ -77,13 +87,7 @@ def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float =
     """
     from PIL import Image
 
-    if len(frames) == 0:
-        raise ValueError("frames is empty")
-    if not fps > 0:
-        raise ValueError(f"fps must be positive, got {fps}")
-    shapes = {np.shape(f) for f in frames}
-    if len(shapes) != 1 or len(next(iter(shapes))) != 3 or next(iter(shapes))[2] != 3:
-        raise ValueError(f"frames must share one shape (height, width, 3), got {sorted(shapes)}")
+    _check_frames(frames, fps)
     images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
     path = Path(path)
     images[0].save(
@@ -137,6 +141,11 @@ def save(
         The paths written, by kind.
     """
     root = Path(results_dir)
+    for stem, (frames, fps) in (animations or {}).items():
+        try:  # before anything is written, so that a bad animation leaves no half-saved set
+            _check_frames(frames, fps)
+        except ValueError as e:
+            raise ValueError(f"animation {stem}: {e}") from None
     written: dict[str, list[str]] = {"figures": [], "data": [], "metrics": []}
     for stem, fig in (figures or {}).items():
         for ext in ("png", "pdf"):
@@ -178,6 +187,7 @@ def stage(results_dir: str | os.PathLike) -> Path:
     final = Path(results_dir).resolve()
     final.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.staging-"))
+    os.chmod(work, 0o777 & ~_UMASK)  # it becomes the results folder: as mkdir would make it
     if final.exists():
         shutil.copytree(final, work, dirs_exist_ok=True)
     return work

@@ -202,7 +202,7 @@ def load_robot(
     robot: str = "lwr4plus",
     *,
     tool_length: float = 0.25,
-    tool_diameter: float = 0.005,
+    tool_diameter: float = 0.006,
 ) -> RobotModel:
     """Load an arm with a straight tool of the given size, base at the origin.
 
@@ -532,7 +532,7 @@ class RobotRun:
     Attributes
     ----------
     tip_planned, tip_executed : ndarray, shape (n, 3)
-        Tip path asked for and the simulated tip after each sample's physics step, m.
+        Tip path asked for, and the simulated tip after each sample's last physics step, m.
     tool_axis, axis_planned : ndarray, shape (n, 3)
         Executed and planned unit tool axes (flange to tip), base frame.
     inserted : ndarray of bool, shape (n,)
@@ -644,7 +644,7 @@ def run(
     *,
     robot: str = "lwr4plus",
     tool_length: float = 0.25,
-    tool_diameter: float = 0.005,
+    tool_diameter: float = 0.006,
     rate: float = 50.0,
     substeps: int = 20,
     port_width: float = PORT_WIDTH,
@@ -826,10 +826,16 @@ def key_samples(inserted: np.ndarray, n: int = 6) -> np.ndarray:
     if n < 2 or len(inserted) < n:
         raise ValueError(f"n must be in [2, {len(inserted)}], got {n}")
     last = len(inserted) - 1
-    k = int(np.argmax(inserted)) - 1 if inserted.any() else last // 2
+    k = max(int(np.argmax(inserted)) - 1, 0) if inserted.any() else last // 2
     before = np.linspace(0, k, n // 2)
     after = np.linspace(k, last, n - n // 2 + 1)[1:]
-    return np.unique(np.round(np.r_[before, after]).astype(int))
+    samples = np.round(np.r_[before, after]).astype(int)
+    if len(np.unique(samples)) < n:
+        raise ValueError(
+            f"the passage at sample {k} of {len(inserted)} leaves no room for {n // 2} distinct "
+            f"samples before it and {n - n // 2} after"
+        )
+    return samples
 
 
 def render(
