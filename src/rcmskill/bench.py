@@ -124,10 +124,8 @@ def _gmr_rows(repeats: int) -> list[dict]:
     return rows
 
 
-def _pi2_rows(repeats: int) -> list[dict]:
-    X = demos.synthesize(seed=0)
+def _pi2_rows(repeats: int, skill) -> list[dict]:
     rows = []
-    skill = learn_skill(X, DMP(), goal=paper.default_goal())
     x0, goal = skill.start, paper.default_goal()
     # the original-RCM task's cost (d_X to the start-goal line, acceleration, terminal) and
     # the new-RCM task's (d_X to the line broken at the port, the via point, terminal)
@@ -175,12 +173,11 @@ def _pi2_rows(repeats: int) -> list[dict]:
     return rows
 
 
-def _robot_rows(repeats: int) -> list[dict]:
+def _robot_rows(repeats: int, skill) -> list[dict]:
     import pybullet as p
 
     from . import robot
 
-    skill = learn_skill(demos.synthesize(seed=0), DMP(), goal=paper.default_goal())
     path = tasks.new_rcm(skill, x0=skill.start, goal=paper.default_goal(), seed=0).trajectory
     rate, substeps = 50.0, 20
     n = max(3, repeats // 5)
@@ -210,7 +207,7 @@ def _robot_rows(repeats: int) -> list[dict]:
             f"({len(path)} samples at {rate:.0f} Hz, {substeps} physics steps each); "
             "real-time factor = simulated / these",
             "ours_s": ours,
-            "peer": "PyBullet stepSimulation alone, same scene and steps",
+            "peer": "PyBullet stepSimulation alone, same scene, start pose and steps",
             "peer_s": float(np.median([bare() for _ in range(n)])),
         }
     ]
@@ -219,8 +216,9 @@ def _robot_rows(repeats: int) -> list[dict]:
 def run(repeats: int = 15) -> list[dict]:
     """Measure every row; returns the rows."""
     with threadpool_limits(limits=1, user_api="blas"):
-        rows = _dmp_rows(repeats) + _gmr_rows(repeats) + _pi2_rows(repeats)
-        return rows + _robot_rows(repeats)
+        skill = learn_skill(demos.synthesize(seed=0), DMP(), goal=paper.default_goal())
+        rows = _dmp_rows(repeats) + _gmr_rows(repeats) + _pi2_rows(repeats, skill)
+        return rows + _robot_rows(repeats, skill)
 
 
 def format_table(rows: list[dict]) -> str:

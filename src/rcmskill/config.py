@@ -145,8 +145,8 @@ class PI2Config:
 class RobotConfig:
     """The robot of Figs. 10-11 (:mod:`rcmskill.robot`).
 
-    The learned path's samples are played at ``rate`` Hz, each one joint-position
-    command followed by ``substeps`` physics steps; ``frames`` evenly spaced
+    The learned path's samples are played at ``rate`` Hz, ``substeps`` physics steps
+    each, the joint set points moving linearly between samples; ``frames`` evenly spaced
     samples make the GIF, played at ``fps``; images are ``image`` = [width, height]
     pixels.
     """

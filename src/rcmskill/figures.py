@@ -282,9 +282,12 @@ def last_samples(samples, mean, rcm, new_rcm, goal):
         fig = plt.figure(figsize=(11.5, 4.8))
         fig.subplots_adjust(wspace=0.4)
         ax = _axes3d(fig, 121)
+        many = len(samples) > 10  # one legend entry for them all
         for i, s in enumerate(samples):
-            label = f"sample {i + 1}" if len(samples) <= 10 else None
-            ax.plot(*s.T, lw=0.7, label=label if i or label else f"{len(samples)} samples")
+            label = (
+                f"sample {i + 1}" if not many else (f"{len(samples)} samples" if i == 0 else None)
+            )
+            ax.plot(*s.T, lw=0.7, label=label)
         ax.plot(*mean.T, color="k", lw=1.4, ls="--", label="mean")
         _points(ax, rcm, goal, new_rcm)
         _equal(ax, samples)
@@ -332,7 +335,7 @@ def robot_snapshots(images, times, title="Fig. 10: the autonomous puncture"):
     rows = -(-n // cols)
     h, w = np.shape(images[0])[:2]
     with style():
-        fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.4 * cols * h / w * rows / cols))
+        fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.4 * rows * h / w))
         axes = np.atleast_1d(axes).ravel()
         for i, ax in enumerate(axes):
             ax.axis("off")
@@ -368,11 +371,7 @@ def robot_tracking(planned, executed, inserted, rcm, goal, rate, shaft_distance,
     with style():
         fig = plt.figure(figsize=(11.5, 5.6))
         grid = fig.add_gridspec(4, 2, width_ratios=(1.0, 1.15), wspace=0.25, hspace=0.15)
-        ax = fig.add_subplot(grid[:, 0], projection="3d")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_zlabel("z (m)")
-        ax.view_init(18, -60)
+        ax = _axes3d(fig, grid[:, 0])
         for i, seg in enumerate(shafts):
             ax.plot(*np.asarray(seg).T, color="0.55", lw=0.8, label="shaft" if i == 0 else None)
         ax.plot(*planned.T, color="k", lw=2.4, alpha=0.35, label="planned (learned path)")
