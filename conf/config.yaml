@@ -1,7 +1,7 @@
 # Root config of `python -m rcmskill.reproduce` and `python -m rcmskill.run`.
-# Every value is a default of the schema rcmskill.config.Config (src/rcmskill/config.py), the
-# one home of every setting; this file and the group files only choose schemas and groups, and
-# every key is checked against the schema when composed.
+# Every value is a default of the schema rcmskill.pipeline.config.Config, composed from the
+# settings of the classes that use them (docs/keys.md); this file and the group files only
+# choose schemas and groups, and every key is checked against the schema when composed.
 defaults:
   - config_schema
   - _self_
@@ -31,4 +31,4 @@ hydra:
     subdir: ${hydra.job.num}
   callbacks:
     report:
-      _target_: rcmskill.app.SweepReport
+      _target_: rcmskill.pipeline.app.SweepReport

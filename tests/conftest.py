@@ -1,11 +1,12 @@
 """Shared fixtures: the paper's config, its default synthetic demonstrations and their skill.
 
-``make_dmp`` builds the small DMPs of the fast tests: every setting not given is
-:class:`rcmskill.config.DMPConfig`'s, and each is passed to the constructor by name;
-``make_problem`` a :class:`rcmskill.problem.Problem` on such a DMP, every field given.
+``make_dmp`` builds the small DMPs of the fast tests (every setting not given is the DMP's own
+default); ``make_problem`` a :class:`rcmskill.learning.problem.Problem` on such a DMP, every field
+given.
 
-The tests run with one BLAS and OpenMP thread, as :mod:`rcmskill.experiments` means to: the
-numbers then do not depend on which test modules were collected (a matrix product's rounding
+The tests run with one BLAS and OpenMP thread, as the app and the notebooks do
+(:func:`rcmskill.pipeline.environment.single_threaded`): the numbers then do not depend on which
+test modules were collected (a matrix product's rounding
 depends on how many threads share it), and EM is not slowed by threads competing for a busy
 machine's cores (on two busy cores the skill's EM took 8 s with threads, 1.2 s without).
 scikit-learn (and with it SciPy's own OpenBLAS) is imported first: a limit covers only the
@@ -14,40 +15,23 @@ libraries already loaded.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 import sklearn.mixture  # noqa: F401  (loads SciPy's OpenBLAS before the limit below)
 from threadpoolctl import threadpool_limits
 
 from rcmskill import demos
-from rcmskill.config import Config, DMPConfig
-from rcmskill.dmp import DMP
-from rcmskill.problem import Problem
-from rcmskill.skill import learn_skill
+from rcmskill.core.dmp import DMP
+from rcmskill.core.skill import learn_skill
+from rcmskill.learning.problem import Problem
+from rcmskill.pipeline.config import Config
 
 _THREADS = threadpool_limits(limits=1)
 
 
 def _make_dmp(n_basis: int, n_steps: int, **settings) -> DMP:
-    """``DMP(n_basis, n_steps, alpha_s=..., ...)`` with ``DMPConfig()``'s values for the rest.
-
-    A misspelt setting raises ``TypeError`` (``dataclasses.replace``).
-    """
-    s = dataclasses.asdict(dataclasses.replace(DMPConfig(), **settings))
-    del s["n_basis"]
-    return DMP(
-        n_basis,
-        n_steps,
-        alpha_s=s["alpha_s"],
-        k_p=s["k_p"],
-        k_v=s["k_v"],
-        dt=s["dt"],
-        width=s["width"],
-        scaling=s["scaling"],
-        scale_floor=s["scale_floor"],
-    )
+    """``DMP(n_basis, n_steps, **settings)``: the DMP's own defaults for the rest."""
+    return DMP(n_basis, n_steps, **settings)
 
 
 @pytest.fixture(scope="session")
@@ -112,5 +96,5 @@ def demonstrations(cfg) -> np.ndarray:
 @pytest.fixture(scope="session")
 def skill(cfg, demonstrations):
     """The skill learned from them with the paper's DMP and GMM, seed 0."""
-    dmp = DMP.from_config(cfg.dmp, demonstrations.shape[1])
-    return learn_skill(demonstrations, dmp, cfg.gmm, goal=np.asarray(cfg.goal), seed=0)
+    dmp = DMP.from_settings(cfg.dmp, demonstrations.shape[1])
+    return learn_skill(demonstrations, dmp=dmp, settings=cfg.gmm, goal=np.asarray(cfg.goal))

@@ -7,24 +7,24 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rcmskill.attractors import READINGS, fit_attractors
-from rcmskill.dmp import integrate
-from rcmskill.geometry import closest_approach
+from rcmskill.core.attractors import Reading, fit_attractors
+from rcmskill.core.dmp import integrate
+from rcmskill.core.geometry import closest_approach
 
 
 @pytest.fixture(scope="module")
 def fitted(cfg, demonstrations):
     """Eq. (2) fitted to the default demonstrations in each reading, default settings."""
-    assert tuple(cfg.reproduction.readings) == READINGS
+    assert tuple(cfg.reproduction.readings) == tuple(Reading)
     return {
         reading: fit_attractors(
             demonstrations,
-            cfg.gmm,
-            cfg.reproduction,
             reading=reading,
+            settings=cfg.reproduction,
+            gmm=cfg.gmm,
             seed=np.random.default_rng(0),
         )
-        for reading in READINGS
+        for reading in Reading
     }
 
 
@@ -35,7 +35,7 @@ def starts(cfg, demonstrations):
     return np.random.default_rng(1).uniform(lo, hi, size=(cfg.reproduction.n, 3))
 
 
-@pytest.mark.parametrize("reading", READINGS)
+@pytest.mark.parametrize("reading", list(Reading))
 def test_the_fields_parts_have_their_shapes_and_symmetry(cfg, fitted, reading):
     a = fitted[reading]
     K, N = cfg.gmm.n_components, 1000
@@ -69,7 +69,7 @@ def test_eq2_stiffness_is_the_inverse_covariance_capped_at_k_max(cfg, fitted):
     assert a.forcing_fit is not None and np.abs(a.forcing).max() > 0
 
 
-@pytest.mark.parametrize("reading", READINGS)
+@pytest.mark.parametrize("reading", list(Reading))
 def test_damping_is_critical(fitted, reading):
     a = fitted[reading]
     if reading == "eq2":  # K_v = 2 sqrt(K_p), as matrices
@@ -93,7 +93,7 @@ def test_tracking_is_a_pd_tracker_of_the_gmr_position_mean(cfg, fitted, starts):
         np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("reading", READINGS)
+@pytest.mark.parametrize("reading", list(Reading))
 def test_reproductions_from_the_start_box_pass_the_rcm_and_reach_the_goal(
     cfg, fitted, starts, reading
 ):
@@ -110,9 +110,7 @@ def test_reproductions_from_the_start_box_pass_the_rcm_and_reach_the_goal(
 def test_the_same_seed_gives_the_same_field(cfg, demonstrations):
     X = demonstrations[:, ::20]
     a, b = (
-        fit_attractors(
-            X, cfg.gmm, cfg.reproduction, reading="tracking", seed=np.random.default_rng(3)
-        )
+        fit_attractors(X, reading="tracking", settings=cfg.reproduction, gmm=cfg.gmm, seed=3)
         for _ in range(2)
     )
     np.testing.assert_array_equal(a.targets, b.targets)
@@ -121,31 +119,25 @@ def test_the_same_seed_gives_the_same_field(cfg, demonstrations):
 @pytest.mark.parametrize(
     ("reading", "changes", "name"),
     [
-        ("eq1", {}, "reproduction.readings: 'eq1'"),
-        ("eq2", {"stiffness_scale": 0.0}, "reproduction.stiffness_scale"),
-        ("eq2", {"stiffness_scale": np.nan}, "reproduction.stiffness_scale"),
-        ("eq2", {"k_max": 1.5}, "reproduction.k_max"),
-        ("eq2", {"k_max": -0.1}, "reproduction.k_max"),
-        ("tracking", {"k_p": 0.0}, "reproduction.k_p"),
-        ("tracking", {"k_p": 2.0}, "reproduction.k_p"),
+        ("eq1", {}, "reading='eq1'"),
+        ("eq2", {"stiffness_scale": 0.0}, "stiffness_scale=0.0"),
+        ("eq2", {"stiffness_scale": np.nan}, "stiffness_scale=nan"),
+        ("eq2", {"k_max": 1.5}, "k_max=1.5"),
+        ("eq2", {"k_max": -0.1}, "k_max=-0.1"),
+        ("tracking", {"k_p": 0.0}, "k_p=0.0"),
+        ("tracking", {"k_p": 2.0}, "k_p=2.0"),
     ],
 )
 def test_a_bad_reading_or_setting_is_refused_by_name(cfg, demonstrations, reading, changes, name):
-    X = demonstrations[:, ::20]  # a quick EM: the settings are checked after the position GMM
+    X = demonstrations[:, ::20]  # a quick EM, should a check come after it
     settings = dataclasses.replace(cfg.reproduction, **changes)
     with pytest.raises(ValueError, match=name):
-        fit_attractors(X, cfg.gmm, settings, reading=reading, seed=np.random.default_rng(0))
+        fit_attractors(X, reading=reading, settings=settings, gmm=cfg.gmm)
 
 
 def test_bad_demonstrations_and_starts_are_refused(cfg, demonstrations, fitted):
     with pytest.raises(ValueError, match="demos must have shape"):
-        fit_attractors(
-            demonstrations[0],
-            cfg.gmm,
-            cfg.reproduction,
-            reading="eq2",
-            seed=np.random.default_rng(0),
-        )
+        fit_attractors(demonstrations[0], settings=cfg.reproduction, gmm=cfg.gmm)
     with pytest.raises(ValueError, match="x0 must be finite"):
         fitted["tracking"].reproduce(np.zeros((2, 2)))
     with pytest.raises(ValueError, match="x0 must be finite"):

@@ -1,4 +1,6 @@
-"""One home for every default: the schema in rcmskill.config; conf/ and the library agree."""
+"""One home for every default: the settings class of the science (or the experiment) that uses
+it. The Hydra schema is composed from those classes; conf/ holds no values; the library's
+signatures repeat no default of a settings class, or repeat it exactly."""
 
 from __future__ import annotations
 
@@ -6,6 +8,8 @@ import dataclasses
 import importlib
 import inspect
 import pkgutil
+import subprocess
+import sys
 from pathlib import Path
 
 import nbformat
@@ -14,47 +18,128 @@ import pytest
 import yaml
 
 import rcmskill
-from rcmskill import config
-from rcmskill.app import EXTRA_PARAMETERS
-from rcmskill.config import NOTEBOOKS, Config, compose
-from rcmskill.experiments import SECTIONS
+from rcmskill.core._settings import defaults as field_defaults
+from rcmskill.experiments import NOTEBOOKS
+from rcmskill.pipeline import config
+from rcmskill.pipeline.app import PARAMETERS
+from rcmskill.pipeline.config import Config, compose
+from rcmskill.pipeline.help import groups, help_node, keys
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The layers whose classes hold the settings: the science, and the experiments' own.
+SCIENCE = ("core", "demos", "learning", "sim")
+#: What the config adds to a settings class: a group's discriminator, and how to run.
+CONFIG_ONLY = {"kind", "name", "original", "new"}
 
 
-def _fields(cls, out=None):
-    """Every field default of a schema and its sub-schemas: name -> set of defaults."""
-    out = {} if out is None else out
-    obj = cls()
-    for f in dataclasses.fields(cls):
+def _home(cls) -> type:
+    """The class outside :mod:`rcmskill.pipeline` that a config class extends (itself if none)."""
+    for base in cls.__mro__:
+        if dataclasses.is_dataclass(base) and not base.__module__.startswith("rcmskill.pipeline"):
+            return base
+    return cls
+
+
+def _sections(obj, prefix=""):
+    """Every settings object in the config tree: (key, object)."""
+    for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         if dataclasses.is_dataclass(value):
-            _fields(type(value), out)
-        else:
-            out.setdefault(f.name, []).append(value)
-    return out
+            yield prefix + f.name, value
+            yield from _sections(value, prefix + f.name + ".")
 
 
-def _schema_defaults() -> dict:
-    out: dict = {}
-    for cls in (Config, config.SyntheticDemos, config.FileDemos):
-        for k, v in _fields(cls).items():
-            out.setdefault(k, []).extend(v)
-    return out
+def _config_classes():
+    return [
+        (name, obj)
+        for name, obj in vars(config).items()
+        if inspect.isclass(obj)
+        and dataclasses.is_dataclass(obj)
+        and obj.__module__ == config.__name__
+    ]
 
 
-#: Parameter names that mean something else in the library than in the schema (an IK
-#: tolerance is not EM's ``tol``; a label, a count of samples).
-GENERIC = {"name", "n", "tol", "kind"}
+def test_the_composed_config_takes_every_value_from_the_classes_that_use_it():
+    """Each section is an instance of its science or experiment class, every leaf of the
+    composed config is that class's own default, and the config classes add nothing but a
+    group's discriminator (``kind``, ``name``) or the sections they arrange."""
+    composed = compose()
+    assert composed == Config()
+    homes = {}
+    for key, section in _sections(composed):
+        home = _home(type(section))
+        if home.__module__.startswith("rcmskill.pipeline"):
+            assert key in ("rcm", "paths", "learner"), key  # the pipeline's own sections
+            continue
+        assert home.__module__.split(".")[1] in (*SCIENCE, "experiments"), (key, home)
+        homes[key] = home
+        own = field_defaults(home)
+        for f in dataclasses.fields(home):
+            value = getattr(section, f.name)
+            if not dataclasses.is_dataclass(value):
+                assert value == own[f.name], f"{key}.{f.name}"
+    assert {
+        "dmp": "DMPSettings",
+        "gmm": "SkillSettings",
+        "pi2": "CostSettings",
+        "pi2.original": "OriginalTask",
+        "pi2.new": "NewTaskRun",
+        "robot": "RobotSettings",
+        "phantom": "PhantomSettings",
+        "claims": "ClaimsSettings",
+        "reproduction": "ReproductionSettings",
+        "learners": "ComparisonSettings",
+        "learners.pibb": "PIBBSettings",
+        "rcm_map": "MapSettings",
+        "demos": "SyntheticDemos",
+    }.items() <= {k: v.__name__ for k, v in homes.items()}.items()
+    for name, cls in _config_classes():
+        home = _home(cls)
+        if home is not cls:
+            added = {f.name for f in dataclasses.fields(cls)} - {
+                f.name for f in dataclasses.fields(home)
+            }
+            assert added <= CONFIG_ONLY, (name, added)
 
 
-def _public_callables():
+def _settings_defaults() -> dict[str, list]:
+    """Every field default of every settings class of the science and the experiments."""
+    out: dict[str, list] = {}
     for info in pkgutil.walk_packages(rcmskill.__path__, "rcmskill."):
-        if info.name.endswith(("__main__", ".bench", ".config")):
+        layer = info.name.split(".")[1]
+        if layer not in (*SCIENCE, "experiments"):
+            continue
+        module = importlib.import_module(info.name)
+        for obj in vars(module).values():
+            if (
+                inspect.isclass(obj)
+                and dataclasses.is_dataclass(obj)
+                and obj.__module__ == info.name
+            ):
+                if any(
+                    "rule" in f.metadata for f in dataclasses.fields(obj)
+                ) or obj.__name__.endswith("Settings"):
+                    for k, v in field_defaults(obj).items():
+                        out.setdefault(k, []).append(v)
+    return out
+
+
+#: Parameter names that mean something else where a function takes them (an IK tolerance is not
+#: EM's ``tol``; a count; a label; a seed, 0 everywhere).
+GENERIC = {"name", "n", "tol", "kind", "seed", "rng"}
+
+
+def _public_callables(packages=SCIENCE):
+    """Every public function and method of the science (the settings classes' own generated
+    ``__init__``, which declares the defaults, left out)."""
+    for info in pkgutil.walk_packages(rcmskill.__path__, "rcmskill."):
+        if info.name.split(".")[1] not in packages:
             continue
         module = importlib.import_module(info.name)
         for name, obj in vars(module).items():
             if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:
+                continue
+            if inspect.isclass(obj) and dataclasses.is_dataclass(obj):
                 continue
             if inspect.isclass(obj):
                 for attr, fn in vars(obj).items():
@@ -64,40 +149,54 @@ def _public_callables():
                 yield f"{info.name}.{name}", obj
 
 
-def test_no_library_default_repeats_or_contradicts_the_schema():
-    """A signature default named like a config field must be that field's default; better, none."""
-    defaults = _schema_defaults()
-    offenders = []
+def _offenders(defaults) -> list[str]:
+    found = []
     for where, fn in _public_callables():
         for p in inspect.signature(fn).parameters.values():
             if p.default is inspect.Parameter.empty or p.name not in defaults:
                 continue
             if p.name in GENERIC or p.default is None or p.default in ((), [], {}):
-                continue  # None and empty: "take it from the config section" or "none"
-            offenders.append(f"{where}({p.name}={p.default!r}) vs the schema's {defaults[p.name]}")
-    assert not offenders, "\n".join(offenders)
+                continue  # None: "the settings class's default"; empty: none
+            if not any(p.default == d for d in defaults[p.name]):
+                found.append(f"{where}({p.name}={p.default!r}) vs the settings' {defaults[p.name]}")
+    return found
 
 
-def test_the_check_finds_a_repeated_default(monkeypatch):
-    """The test above can fail: a function repeating the schema's ``noise`` is caught."""
+def test_a_signature_default_is_its_settings_default():
+    """``DMP(alpha_s=...)``, ``fit_gmm(tol=...)``, ``GMR.predict(covariance=...)``: the library's
+    defaults are read from the settings classes, so they cannot contradict them."""
+    assert not _offenders(_settings_defaults())
 
-    def make(noise=0.02):
-        return noise
 
-    make.__module__ = "rcmskill.tasks"
-    import rcmskill.tasks
+def test_the_check_finds_a_contradicting_default(monkeypatch):
+    """The test above can fail: a function that writes its own ``alpha_s`` is caught."""
 
-    monkeypatch.setattr(rcmskill.tasks, "make_noise", make, raising=False)
-    defaults = _schema_defaults()
-    found = [
-        w
-        for w, fn in _public_callables()
-        for p in inspect.signature(fn).parameters.values()
-        if p.name in defaults
-        and p.name not in GENERIC
-        and p.default not in (inspect.Parameter.empty, None)
-    ]
-    assert any(w.endswith("make_noise") for w in found)
+    def make(alpha_s=0.5):
+        return alpha_s
+
+    make.__module__ = "rcmskill.core.dmp"
+    import rcmskill.core.dmp
+
+    monkeypatch.setattr(rcmskill.core.dmp, "make_phase", make, raising=False)
+    assert any("make_phase(alpha_s=0.5)" in o for o in _offenders(_settings_defaults()))
+
+
+def test_the_library_runs_with_the_papers_defaults_and_no_config(demonstrations):
+    """The science needs no config: its classes construct and run with their own defaults."""
+    code = (
+        "import sys\n"
+        "from rcmskill import DMP, GMR, PI2, demos, learn_skill, new_problem\n"
+        "X = demos.synthesize(seed=0)\n"
+        "skill = learn_skill(X)\n"
+        "dmp = DMP(n_basis=30, n_steps=1000)\n"
+        "mean, cov = skill.forcing_gmr().predict(skill.time)\n"
+        "assert isinstance(skill.forcing_gmr(), GMR) and mean.shape == (1000, 3)\n"
+        "r = PI2(n_rollouts=10).run(new_problem(skill), budget=20, noise=0.02)\n"
+        "assert len(r.cost) == 2\n"
+        "assert not {'hydra', 'omegaconf', 'rcmskill.pipeline', 'rcmskill.experiments'} "
+        "& set(sys.modules), sorted(m for m in sys.modules if 'hydra' in m or 'rcmskill.' in m)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
 
 
 def test_the_yaml_files_hold_no_values_of_their_own():
@@ -110,14 +209,8 @@ def test_the_yaml_files_hold_no_values_of_their_own():
     }
     for path in sorted((ROOT / "conf").rglob("*.yaml")):
         rel = str(path.relative_to(ROOT / "conf"))
-        if rel.startswith("hydra/"):
-            continue
-        keys = set(yaml.safe_load(path.read_text()) or {})
-        assert keys <= allowed.get(rel, {"defaults"}), (rel, keys)
-
-
-def test_the_composed_paper_profile_is_the_schema():
-    assert compose() == Config()
+        keys_ = set(yaml.safe_load(path.read_text()) or {})
+        assert keys_ <= allowed.get(rel, {"defaults"}), (rel, keys_)
 
 
 @pytest.mark.parametrize("profile", ["paper", "quick"])
@@ -145,30 +238,39 @@ def test_a_misspelt_or_ill_typed_override_fails_naming_it(override):
         compose([override])
 
 
-def test_from_parameters_merges_into_the_schema_and_refuses_unknown_keys():
-    cfg = config.from_parameters(seed=3, demos={"kind": "file", "path": "x.csv", "units": "mm"})
-    assert cfg.seed == 3 and isinstance(cfg.demos, config.FileDemos) and cfg.demos.units == "mm"
+def test_from_plain_merges_into_the_schema_and_refuses_unknown_keys():
+    cfg = config.from_plain({"seed": 3, "demos": {"kind": "file", "path": "x.csv", "units": "mm"}})
+    assert (
+        cfg.seed == 3 and isinstance(cfg.demos, config.FileDemosConfig) and cfg.demos.units == "mm"
+    )
+    assert config.from_plain(config.to_plain(compose(["learner=pibb"]))) == compose(
+        ["learner=pibb"]
+    )
     with pytest.raises(Exception, match="nosie"):
-        config.from_parameters(pi2={"nosie": 1})
+        config.from_plain({"pi2": {"nosie": 1}})
     with pytest.raises(ValueError, match="unknown config section"):
-        config.from_parameters(sede=3)
+        config.from_plain({"sede": 3})
 
 
 @pytest.mark.parametrize("name", list(NOTEBOOKS))
-def test_notebook_parameters_are_its_sections_with_the_schema_defaults(name):
+def test_a_notebooks_parameters_are_what_the_app_injects(name):
+    """No copy of the schema: the overrides (none: the paper profile), where to write, the cache
+    and the progress; the notebook composes conf/ itself."""
     path = ROOT / "notebooks" / f"{NOTEBOOKS[name]}.ipynb"
     declared = papermill.inspect_notebook(str(path))
-    assert set(declared) == set(SECTIONS[name]) | set(EXTRA_PARAMETERS)
+    assert list(declared) == list(PARAMETERS)
     nb = nbformat.read(path, as_version=4)
     cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
     values: dict = {}
     exec(cell.source, {}, values)  # noqa: S102 - the notebook's own literal assignments
-    plain = config.to_plain(Config())
-    for key in SECTIONS[name]:
-        assert values[key] == plain[key], key
-    assert values["cache_dir"] is None and values["results_dir"].startswith(
-        "../results/interactive/"
-    )
+    assert values == {
+        "overrides": [],
+        "results_dir": f"../results/interactive/{NOTEBOOKS[name]}",
+        "cache_dir": None,
+        "progress": "notebook",
+    }
+    assert len(cell.source.splitlines()) <= 8
+    assert f'notebook.setup("{name}", overrides)' in "".join(c.source for c in nb.cells)
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "notebooks").glob("*.ipynb")), ids=str)
@@ -183,13 +285,26 @@ def test_notebooks_are_committed_without_outputs_and_define_nothing(path):
                 assert word not in cell.source, (path.name, word)
 
 
+def test_help_names_every_group_option_and_section():
+    """``--help`` is generated: every group of conf/ with its options, every key and section
+    of the schema; no internal ``*_schema`` entry."""
+    text = help_node(config.conf_dir())["template"]
+    for group, options in groups(config.conf_dir()).items():
+        assert f"{group}:" in text and ", ".join(options) in text, group
+    values, sections = keys()
+    assert {"learner", "learners", "rcm_map", "reproduction", "demos"} <= set(sections)
+    for key in (*values, *sections):
+        assert key in text, key
+    assert "learner:" in text and "pibb" in text and "_schema" not in text
+    assert set(values) | set(sections) == {f.name for f in dataclasses.fields(Config)}
+
+
 def test_the_readme_tables_come_from_the_results():
     """The README's claims, measurements, benchmark and timings are rendered from results/."""
-    import subprocess
-    import sys
-
     proc = subprocess.run(
         [sys.executable, "-m", "rcmskill.summarize", "--readme", "--check"],
-        capture_output=True, text=True, cwd=ROOT,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
     )
     assert proc.returncode == 0, proc.stderr

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rcmskill.costs import (
+from rcmskill.core.dmp import Rollout
+from rcmskill.core.geometry import closest_approach, distance_to_segment
+from rcmskill.learning.costs import (
     Acceleration,
     Cost,
     LineDistance,
@@ -14,8 +16,6 @@ from rcmskill.costs import (
     TerminalGoal,
     ViaPoint,
 )
-from rcmskill.dmp import Rollout
-from rcmskill.geometry import closest_approach, distance_to_segment
 
 
 @pytest.fixture

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from rcmskill import demos
-from rcmskill.config import FileDemos
-from rcmskill.geometry import closest_approach
+from rcmskill.core.geometry import closest_approach
+from rcmskill.demos import FileDemos
 
 FILE = FileDemos()
 CLEAN = {"tremor_amplitude": 0.0, "noise_std": 0.0}
@@ -81,18 +81,18 @@ def test_same_seed_same_demos_different_seed_different(synthesize, demonstration
     np.testing.assert_array_equal(synthesize(seed=0), demonstrations)
 
 
-def test_from_config_synthesizes_or_loads(cfg, rcm, goal, tmp_path, raw, demonstrations):
-    got = demos.from_config(cfg.demos, rcm=rcm, goal=goal, seed=0)
+def test_from_settings_synthesizes_or_loads(cfg, rcm, goal, tmp_path, raw, demonstrations):
+    got = demos.from_settings(cfg.demos, rcm=rcm, goal=goal, seed=0)
     np.testing.assert_array_equal(got, demonstrations)
     demos.save_csv(tmp_path / "a.csv", *raw[0])
     files = dataclasses.replace(FILE, path=str(tmp_path), n_samples=300)
     np.testing.assert_array_equal(
-        demos.from_config(files, rcm=None, goal=None, seed=None), demos.normalise(raw[:1], 300)
+        demos.from_settings(files, rcm=None, goal=None, seed=None), demos.normalise(raw[:1], 300)
     )
     with pytest.raises(ValueError, match="demos.path"):
-        demos.from_config(FILE, rcm=None, goal=None, seed=None)
-    with pytest.raises(ValueError, match="demos.kind"):
-        demos.from_config(dataclasses.replace(FILE, kind="video"), rcm=None, goal=None, seed=None)
+        demos.from_settings(FILE, rcm=None, goal=None, seed=None)
+    with pytest.raises(ValueError, match="SyntheticDemos or FileDemos"):
+        demos.from_settings({"path": "x.csv"}, rcm=None, goal=None, seed=None)
 
 
 def test_seven_demos_with_their_own_start_duration_and_passage(cfg, raw, clean, rcm):

@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 from rcmskill import demos
-from rcmskill.config import DMPConfig
-from rcmskill.dmp import DMP, _flush_subnormals, integrate
+from rcmskill.core.dmp import DMP, DMPSettings, _flush_subnormals, integrate
 
 
 def euler_loop(dmp: DMP, omega, goal, x0, scale):
@@ -48,8 +47,8 @@ def test_phase_and_basis_follow_eq_1(make_dmp):
     np.testing.assert_allclose(dmp.basis_at(dmp.phase), dmp.basis)
 
 
-def test_from_config_and_settings_rebuild_the_same_dmp(cfg):
-    dmp = DMP.from_config(cfg.dmp, 1000)
+def test_from_settings_and_settings_rebuild_the_same_dmp(cfg):
+    dmp = DMP.from_settings(cfg.dmp, 1000)
     s = dmp.settings()
     assert s == {
         "n_basis": cfg.dmp.n_basis,
@@ -65,7 +64,7 @@ def test_from_config_and_settings_rebuild_the_same_dmp(cfg):
     again = DMP(**s)
     np.testing.assert_array_equal(again.basis, dmp.basis)
     np.testing.assert_array_equal(again._response, dmp._response)
-    stiff = DMP.from_config(dataclasses.replace(cfg.dmp, k_v=1.9), 100)
+    stiff = DMP.from_settings(dataclasses.replace(cfg.dmp, k_v=1.9), 100)
     assert stiff.k_v == 1.9
 
 
@@ -132,7 +131,7 @@ def test_integrate_equals_euler_for_any_input():
 
 def test_rollouts_converge_to_the_goal_and_moving_the_goal_moves_the_end(cfg):
     rng = np.random.default_rng(2)
-    dmp = DMP.from_config(cfg.dmp, 1000)
+    dmp = DMP.from_settings(cfg.dmp, 1000)
     omega = rng.normal(size=(5, 3, dmp.n_basis))
     goal = rng.normal(size=(5, 3))
     r = dmp.rollout(omega, goal, np.zeros(3))
@@ -146,7 +145,7 @@ def test_rollouts_converge_to_the_goal_and_moving_the_goal_moves_the_end(cfg):
 
 def test_forcing_targets_reproduce_a_demonstration_exactly(cfg):
     X = one_demo(cfg, 3, n_demos=1)
-    dmp = DMP.from_config(cfg.dmp, X.shape[1])
+    dmp = DMP.from_settings(cfg.dmp, X.shape[1])
     F = dmp.forcing_targets(X)
     v0 = X[:, 1] - X[:, 0]
     u = dmp.k_p * X[:, -1][:, None, :] + F
@@ -157,7 +156,7 @@ def test_forcing_targets_reproduce_a_demonstration_exactly(cfg):
 @pytest.mark.parametrize("scaling", ["none", "goal"])
 def test_omega_learned_from_one_demonstration_reproduces_it_within_1_mm(cfg, scaling):
     X = one_demo(cfg, 4)
-    dmp = DMP.from_config(dataclasses.replace(cfg.dmp, scaling=scaling), X.shape[1])
+    dmp = DMP.from_settings(dataclasses.replace(cfg.dmp, scaling=scaling), X.shape[1])
     for demo in X:
         omega = dmp.imitate(demo)
         r = dmp.rollout(omega, demo[-1], demo[0])
@@ -165,7 +164,7 @@ def test_omega_learned_from_one_demonstration_reproduces_it_within_1_mm(cfg, sca
 
 
 def test_goal_scaling_generalises_a_shape_to_a_new_goal(cfg):
-    dmp = DMP.from_config(dataclasses.replace(cfg.dmp, scaling="goal"), 1000)
+    dmp = DMP.from_settings(dataclasses.replace(cfg.dmp, scaling="goal"), 1000)
     X = one_demo(cfg, 5, n_demos=1, start_radius=0.0)[0]
     omega = dmp.imitate(X)
     far = dmp.rollout(omega, X[-1] + [0.0, 0.0, -0.05], X[0])
@@ -209,15 +208,22 @@ def test_fit_forcing_recovers_weights_from_their_own_forcing_term(make_dmp, widt
     ],
 )
 def test_bad_settings_are_refused_by_name(changes, name):
-    s = {**dataclasses.asdict(DMPConfig()), "n_steps": 100, **changes}
+    s = {**dataclasses.asdict(DMPSettings()), "n_steps": 100, **changes}
     with pytest.raises(ValueError, match=name):
         DMP(**s)
 
 
-def test_the_constructor_takes_no_default_for_a_setting():
-    # every default lives in rcmskill.config.DMPConfig
-    with pytest.raises(TypeError):
-        DMP(10, 100)
+def test_the_paper_dmp_needs_no_argument():
+    """``DMP()`` is the paper's: its settings are DMPSettings' defaults, over 1000 samples."""
+    dmp = DMP()
+    assert dmp.n_steps == 1000
+    assert {k: v for k, v in dmp.settings().items() if k != "n_steps"} == {
+        **dataclasses.asdict(DMPSettings()),
+        "k_v": np.sqrt(2.0),
+        "scaling": "none",
+    }
+    other = DMP(n_basis=12, alpha_s=0.02)
+    assert other.n_basis == 12 and other.alpha_s == 0.02 and other.k_p == DMPSettings.k_p
 
 
 def test_rollout_and_imitation_check_shapes(make_dmp):

@@ -10,10 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rcmskill import demos, experiments, export, results
-from rcmskill.config import compose
-from rcmskill.dmp import DMP
-from rcmskill.skill import learn_skill
+from rcmskill import demos, experiments
+from rcmskill.core import export
+from rcmskill.core.dmp import DMP
+from rcmskill.core.skill import learn_skill
+from rcmskill.experiments import gmm_basis, gmr_regression, pi2_new_rcm, pi2_original_rcm
+from rcmskill.pipeline import results
+from rcmskill.pipeline.config import compose
+from rcmskill.pipeline.export import write_skill
 
 
 @pytest.fixture(scope="module")
@@ -22,15 +26,15 @@ def exported(tmp_path_factory):
     folder = tmp_path_factory.mktemp("export")
     cache = folder / ".cache"
     learned = experiments.learn(cfg, cache)
-    results.save(folder, experiments.gmr_regression_outcome(cfg, learned))
-    results.save(folder, experiments.gmm_basis_outcome(cfg, learned))
-    run = experiments.learn_original_rcm(cfg, learned)
-    control = experiments.learn_original_rcm(cfg, learned, control=True)
-    results.save(folder, experiments.pi2_original_rcm_outcome(cfg, learned, run, control))
+    results.save(folder, gmr_regression.outcome(cfg, learned))
+    results.save(folder, gmm_basis.outcome(cfg, learned))
+    run = pi2_original_rcm.learn_original(cfg, learned)
+    control = pi2_original_rcm.learn_original(cfg, learned, control=True)
+    results.save(folder, pi2_original_rcm.outcome(cfg, learned, run, control))
     new = experiments.learn_new_rcm(cfg, learned, cache)
     opt = {"cost": 1.0, "path": new.trajectory}  # the yardstick is not what is tested here
-    results.save(folder, experiments.pi2_new_rcm_outcome(cfg, learned, new, None, opt))
-    return cfg, export.write_skill(folder, cfg), {"original_rcm": run, "new_rcm": new}
+    results.save(folder, pi2_new_rcm.outcome(cfg, learned, new, None, opt))
+    return cfg, write_skill(folder, cfg), {"original_rcm": run, "new_rcm": new}
 
 
 def test_the_skill_file_is_documented_and_versioned(exported):
@@ -69,17 +73,17 @@ def test_an_independent_implementation_reproduces_them_to_a_nanometre(exported):
 
 
 def test_the_exported_robot_reproduces_the_executed_tip(tmp_path):
-    from rcmskill import robot
-    from rcmskill.phantom import Phantom
-    from rcmskill.robot.model import pybullet as p
+    from rcmskill.sim import robot
+    from rcmskill.sim.phantom import Phantom
+    from rcmskill.sim.robot.model import pybullet as p
 
     cfg = compose()
     with np.load(Path(__file__).resolve().parents[1] / "results" / "data" / "robot_run.npz") as z:
         path = z["tip_planned"]
     arm = robot.run(
-        path, Phantom.from_config(cfg.phantom, cfg.rcm.original), np.asarray(cfg.rcm.new), cfg.robot
+        path, cfg.rcm.new, phantom=Phantom(cfg.rcm.original, cfg.phantom), settings=cfg.robot
     )
-    for rel, content in export.robot_files(arm).items():
+    for rel, content in robot.robot_files(arm).items():
         (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / rel).write_text(content) if isinstance(content, str) else (
             tmp_path / rel
@@ -138,8 +142,8 @@ def test_recordings_in_millimetres_in_a_rotated_frame_give_the_same_skill(tmp_pa
     a = experiments.learn(cfg_file).skill
     b = learn_skill(
         X,
-        DMP.from_config(cfg.dmp, 1000),
-        cfg.gmm,
+        dmp=DMP.from_settings(cfg.dmp, 1000),
+        settings=cfg.gmm,
         goal=np.asarray(cfg.goal),
         seed=experiments.seeds(cfg.seed)["gmm"],
     )

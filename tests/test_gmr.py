@@ -8,7 +8,7 @@ from gmr import GMM
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import GaussianMixture
 
-from rcmskill.gmr import GMR, fit_gmm
+from rcmskill.core.gmr import GMR, fit_gmm
 
 
 def random_mixture(rng, K=10, d=4):

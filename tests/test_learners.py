@@ -7,14 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rcmskill import learners
-from rcmskill.costs import Acceleration, Cost, TerminalGoal, ViaPoint
-from rcmskill.dmp import DMP
-from rcmskill.learners._covariance import Exploration
-from rcmskill.learners._subspace import Subspace
-from rcmskill.learners.pi2_cma import PI2CMA, _Steps
-from rcmskill.learning import Recorder
-from rcmskill.problem import Problem
+from rcmskill import learning as learners
+from rcmskill.core.dmp import DMP
+from rcmskill.learning._covariance import Exploration
+from rcmskill.learning._subspace import Subspace
+from rcmskill.learning.costs import Acceleration, Cost, TerminalGoal, ViaPoint
+from rcmskill.learning.pi2_cma import PI2CMA, _Steps
+from rcmskill.learning.problem import Problem
+from rcmskill.learning.result import Recorder
 
 NAMES = ("pibb", "pi2_cma", "cma_es")
 NOISE, GOAL_NOISE = 0.02, 0.005
@@ -219,7 +219,7 @@ BAD = {
 
 @pytest.mark.parametrize("name", NAMES)
 def test_bad_settings_are_refused_by_name(name):
-    settings_cls, _ = learners.LEARNERS[name]
+    settings_cls = learners.LEARNERS[name].Settings
     fields = [f.name for f in dataclasses.fields(settings_cls) if f.name != "name"]
     for field in fields:
         for value in BAD[field]:
@@ -243,7 +243,7 @@ def test_mirrored_sampling_needs_pairs(name):
 def test_run_refuses_bad_arguments():
     learner, problem = learners.make("pibb"), toy_problem(learn_goal=True)
     args = {"budget": 100, "noise": NOISE, "goal_noise": GOAL_NOISE, "rng": np.random.default_rng()}
-    for key, value in (("noise", 0.0), ("goal_noise", 0.0), ("rng", 0), ("budget", 50.5)):
+    for key, value in (("noise", 0.0), ("goal_noise", 0.0), ("rng", "x"), ("budget", 50.5)):
         with pytest.raises(ValueError, match=key):
             learner.run(problem, **{**args, key: value})
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rcmskill.costs import Cost, TerminalGoal
-from rcmskill.learning import LearningResult, Recorder
-from rcmskill.pi2 import PI2
+from rcmskill.learning.costs import Cost, TerminalGoal
+from rcmskill.learning.pi2 import PI2
+from rcmskill.learning.result import LearningResult, Recorder
 
 K, N_UPDATES = 4, 10
 

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from rcmskill import optimum
-from rcmskill.costs import (
+from rcmskill.core.dmp import DMP
+from rcmskill.learning import optimum
+from rcmskill.learning.costs import (
     Acceleration,
     Cost,
     LineDistance,
@@ -20,8 +21,7 @@ from rcmskill.costs import (
     TerminalGoal,
     ViaPoint,
 )
-from rcmskill.dmp import DMP
-from rcmskill.problem import Problem
+from rcmskill.learning.problem import Problem
 
 X0 = np.array([0.0, 0.0, 0.1])
 GOAL = np.array([0.0, 0.0, 0.0])

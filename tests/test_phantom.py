@@ -7,12 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rcmskill.phantom import TABLE_TOP, Phantom
+from rcmskill.sim.phantom import TABLE_TOP, Phantom
 
 
 @pytest.fixture(scope="module")
 def phantom(cfg):
-    return Phantom.from_config(cfg.phantom, cfg.rcm.original)
+    return Phantom(cfg.rcm.original, cfg.phantom)
 
 
 @pytest.fixture(scope="module", params=["original", "new"])
@@ -138,14 +138,14 @@ def test_bad_points_are_refused_by_name(phantom):
 )
 def test_bad_settings_are_refused_by_key(cfg, changes, key):
     with pytest.raises(ValueError, match=f"^{key}="):
-        Phantom.from_config(dataclasses.replace(cfg.phantom, **changes), cfg.rcm.original)
+        Phantom(cfg.rcm.original, dataclasses.replace(cfg.phantom, **changes))
 
 
 def test_an_rcm_near_the_table_is_refused(cfg):
     with pytest.raises(ValueError, match="rcm.original"):
-        Phantom.from_config(cfg.phantom, [-0.4, 0.4, 0.02])
+        Phantom([-0.4, 0.4, 0.02], cfg.phantom)
     with pytest.raises(ValueError, match="rcm.original"):
-        Phantom.from_config(cfg.phantom, [-0.4, 0.4])
+        Phantom([-0.4, 0.4], cfg.phantom)
 
 
 def test_the_port_is_open(phantom, port):

@@ -5,10 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rcmskill.costs import Acceleration, Cost, TerminalGoal, ViaPoint
-from rcmskill.dmp import DMP
-from rcmskill.geometry import norm
-from rcmskill.pi2 import PI2, cost_to_go, probabilities, projection, shape_noise, time_average
+from rcmskill.core.dmp import DMP
+from rcmskill.core.geometry import norm
+from rcmskill.learning.costs import Acceleration, Cost, TerminalGoal, ViaPoint
+from rcmskill.learning.pi2 import (
+    PI2,
+    cost_to_go,
+    probabilities,
+    projection,
+    shape_noise,
+    time_average,
+)
 
 VIA = np.array([0.5, 0.2])
 
@@ -333,16 +340,8 @@ def test_same_seed_same_run_and_one_batch_per_update(monkeypatch, make_dmp, make
     ],
 )
 def test_bad_settings_are_refused_by_name(cfg, setting, value):
-    task = cfg.pi2.original
-    settings = {
-        "n_rollouts": task.n_rollouts,
-        "lam": task.lam,
-        "noise_decay": task.noise_decay,
-        "n_reuse": cfg.pi2.n_reuse,
-        setting: value,
-    }
-    with pytest.raises(ValueError, match=f"PI2 setting {setting}="):
-        PI2(**settings)
+    with pytest.raises(ValueError, match=rf"PI2[. ].*{setting}="):
+        PI2(cfg.pi2.original, **{setting: value})
 
 
 @pytest.mark.parametrize(

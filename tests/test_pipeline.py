@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -19,7 +20,7 @@ import pytest
 import yaml
 from PIL import Image
 
-from rcmskill.config import NOTEBOOKS, compose
+from rcmskill.pipeline.config import NOTEBOOKS, compose
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = [
@@ -308,7 +309,7 @@ def test_demonstrations_that_miss_the_rcm_are_refused_naming_the_distance_and_ke
 
 def test_help_shows_the_groups_users_choose_and_no_schemas(tmp_path):
     proc = app(tmp_path, "--help")
-    assert "profile: paper, quick" in proc.stdout and "_schema" not in proc.stdout
+    assert re.search(r"profile: +paper, quick", proc.stdout) and "_schema" not in proc.stdout
 
 
 # -- interrupts, sweeps, a quiet terminal ---------------------------------------------------

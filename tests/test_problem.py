@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rcmskill import tasks
-from rcmskill.costs import Acceleration, Cost, TerminalGoal, ViaPoint
-from rcmskill.pi2 import PI2
-from rcmskill.problem import Problem
+from rcmskill.learning import tasks
+from rcmskill.learning.costs import Acceleration, Cost, TerminalGoal, ViaPoint
+from rcmskill.learning.pi2 import PI2
+from rcmskill.learning.problem import Problem
 
 
 @pytest.fixture(scope="module", params=["goal learned", "goal fixed"])
@@ -20,11 +20,13 @@ def problem(request, cfg, skill):
     goal = np.asarray(cfg.goal)
     if request.param == "goal learned":
         p = tasks.original_problem(
-            skill, cfg.pi2, start=skill.start, goal=goal, rng=np.random.default_rng(0)
+            skill, start=skill.start, goal=goal, task=cfg.pi2.original, costs=cfg.pi2, rng=0
         )
         assert p.learn_goal
         return p
-    p = tasks.new_problem(skill, cfg.pi2, start=skill.start, goal=goal, rcm_new=cfg.rcm.new)
+    p = tasks.new_problem(
+        skill, rcm_new=cfg.rcm.new, start=skill.start, goal=goal, task=cfg.pi2.new, costs=cfg.pi2
+    )
     assert not p.learn_goal
     return p
 

@@ -13,22 +13,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rcmskill import results
-from rcmskill.config import Config, compose
-from rcmskill.experiments import learn
-from rcmskill.experiments._rcm_map import (
-    PORT_KEYS,
-    check_rcm_map,
-    grid_ports,
-    map_ports,
-    port_seed,
-    rcm_map,
-    rcm_map_outcome,
-    rcm_port,
-    transfers,
-)
-from rcmskill.experiments._skill import phantom_of
-from rcmskill.rcm_map import assemble
+from rcmskill.experiments import learn, phantom_of
+from rcmskill.experiments import rcm_map as experiment
+from rcmskill.experiments import rcm_port as port_experiment
+from rcmskill.experiments.rcm_map import PORT_KEYS, grid_ports, map_ports, port_seed, transfers
+from rcmskill.pipeline import results
+from rcmskill.pipeline.config import Config, compose
+from rcmskill.reporting.assemble_map import assemble
+
+rcm_map_outcome, rcm_map, check_rcm_map = experiment.outcome, experiment.run, experiment.check
+rcm_port = port_experiment.run
 
 #: Two ports 10 cm either side of rcm.original, learned briefly, no optimum (fast).
 SMALL = [
@@ -145,10 +139,6 @@ def test_the_assembly_of_per_port_jobs_equals_the_map(small, tmp_path):
 
 
 def test_a_multirun_of_rcm_port_assembles_into_the_map(small, tmp_path):
-    from rcmskill import experiments
-
-    if "rcm_port" not in experiments.EXPERIMENTS:
-        pytest.skip("rcm_port is not wired into rcmskill.experiments.EXPERIMENTS yet")
     cfg, _, computed, want = small
     ports = ",".join("[" + ",".join(repr(float(v)) for v in p) + "]" for p in computed["ports"])
     env = {**os.environ, "RCMSKILL_MULTIRUN": str(tmp_path / "multirun")}
@@ -166,12 +156,10 @@ def test_a_multirun_of_rcm_port_assembles_into_the_map(small, tmp_path):
     proc = run(
         "rcmskill.run", "rcm_port", "-m", f"rcm.new={ports}", "hydra/launcher=joblib", *SMALL
     )
-    if "unknown experiment" in proc.stderr:
-        pytest.skip("python -m rcmskill.run does not accept rcm_port yet (not in its names)")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     jobs = sorted((tmp_path / "multirun").rglob("data/rcm_port.npz"))
     assert len(jobs) == 2
-    proc = run("rcmskill.rcm_map", str(tmp_path / "multirun"), "--out", str(tmp_path / "map"))
+    proc = run("rcmskill.assemble_map", str(tmp_path / "multirun"), "--out", str(tmp_path / "map"))
     assert proc.returncode in (0, 3), proc.stderr[-3000:]
     with np.load(tmp_path / "map" / "data" / "rcm_map.npz") as z:
         got = {k: z[k] for k in z.files}
@@ -253,7 +241,6 @@ def test_the_optimum_of_a_port_bounds_its_learned_cost():
         ("rcm_map.grid=[3]", "rcm_map.grid"),
         ("rcm_map.extent=[-0.1,0.1]", "rcm_map.extent"),
         ("rcm_map.extent=[0.0,0.1]", "rcm_map.extent"),
-        ("rcm_map.learner=sgd", "rcm_map.learner"),
         ("rcm_map.budget=5", "rcm_map.budget"),
         ("rcm_map.n_jobs=0", "rcm_map.n_jobs"),
         ("learners.pi2_cma.lam=-1", "learners.pi2_cma"),
@@ -299,7 +286,7 @@ def test_a_failed_job_is_a_port_of_the_map_that_is_not_feasible(small, tmp_path)
 
 def test_the_module_runs_as_a_command(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "rcmskill.rcm_map", str(tmp_path)],
+        [sys.executable, "-m", "rcmskill.assemble_map", str(tmp_path)],
         capture_output=True,
         text=True,
         cwd=Path(__file__).parent,

@@ -9,8 +9,8 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from rcmskill import results
 from rcmskill.experiments import Outcome
+from rcmskill.pipeline import results
 
 
 def _outcome(name="one", **kw) -> Outcome:
@@ -110,7 +110,7 @@ def test_figures_carry_the_codes_version(tmp_path, monkeypatch):
 
 
 def test_the_config_is_written_beside_interactive_results_only(tmp_path):
-    from rcmskill.config import Config
+    from rcmskill.pipeline.config import Config
 
     results.save(tmp_path / "mine", _outcome(), config=Config())
     assert "seed: 0" in (tmp_path / "mine" / "config.yaml").read_text()

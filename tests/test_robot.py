@@ -17,10 +17,14 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from rcmskill import robot
-from rcmskill.config import Config, PhantomConfig, RCMConfig, RobotConfig, SyntheticDemos
-from rcmskill.phantom import Phantom
-from rcmskill.robot.model import pybullet as p  # imported quietly
+from rcmskill.core.paper import GOAL as _GOAL
+from rcmskill.core.paper import P_RCM as _P_RCM
+from rcmskill.core.paper import P_RCM_NEW as _P_RCM_NEW
+from rcmskill.demos import SyntheticDemos
+from rcmskill.sim import robot
+from rcmskill.sim.phantom import Phantom, PhantomSettings
+from rcmskill.sim.robot import RobotSettings
+from rcmskill.sim.robot.model import pybullet as p  # imported quietly
 
 
 def min_jerk_via(start, via, goal, n=1000):
@@ -58,11 +62,10 @@ def min_jerk_via(start, via, goal, n=1000):
     return np.where((t <= t1)[:, None], T @ C[:6], T @ C[6:])
 
 
-P_RCM, P_RCM_NEW = np.array(RCMConfig().original), np.array(RCMConfig().new)
-GOAL = np.array(Config().goal)
+P_RCM, P_RCM_NEW, GOAL = np.array(_P_RCM), np.array(_P_RCM_NEW), np.array(_GOAL)
 START = P_RCM + SyntheticDemos().start_above_rcm  # the centre of the demonstrations' starts
-PHANTOM = Phantom.from_config(PhantomConfig(), P_RCM)
-SETTINGS = RobotConfig()
+PHANTOM = Phantom(P_RCM)
+SETTINGS = RobotSettings()
 PATHS = {
     "a": (min_jerk_via(START, P_RCM, GOAL), P_RCM),  # straight puncture
     "b": (min_jerk_via(START, P_RCM_NEW, GOAL), P_RCM_NEW),  # oblique, new RCM
@@ -72,7 +75,7 @@ PATHS = {
 LWR_LINKS = (0.3105, 0.4, 0.39, 0.078)
 
 
-def settings(**changes) -> RobotConfig:
+def settings(**changes) -> RobotSettings:
     return dataclasses.replace(SETTINGS, **changes)
 
 
@@ -80,7 +83,7 @@ def settings(**changes) -> RobotConfig:
 def run_of(name: str, case: str) -> robot.RobotRun:
     """The default settings' run of an arm on a path (each made once per session)."""
     X, port = PATHS[case]
-    return robot.run(X, PHANTOM, port, settings(name=name))
+    return robot.run(X, port, phantom=PHANTOM, settings=settings(name=name))
 
 
 @pytest.fixture(scope="module")
@@ -184,7 +187,7 @@ def test_importing_the_package_prints_pybullets_banner_only_when_verbose(verbose
     if verbose is not None:
         env["RCMSKILL_VERBOSE"] = verbose
     out = subprocess.run(
-        [sys.executable, "-c", "import rcmskill.robot"],
+        [sys.executable, "-c", "import rcmskill.sim.robot"],
         capture_output=True,
         text=True,
         env=env,
@@ -318,7 +321,7 @@ def test_run_path_b_meets_the_acceptance_numbers(run_b):
 
 def test_metrics_are_the_same_for_the_same_input_and_timings_are_apart(run_b):
     X, port = PATHS["b"]
-    again = robot.run(X, PHANTOM, port, SETTINGS)
+    again = robot.run(X, port, phantom=PHANTOM, settings=SETTINGS)
     assert again.metrics() == run_b.metrics()
     np.testing.assert_array_equal(again.q, run_b.q)
     timings = run_b.timings()
@@ -337,51 +340,53 @@ def test_run_tracks_and_keeps_the_shaft_in_the_port(name, case):
 
 def test_run_tells_shaft_contacts_from_arm_contacts():
     X, rcm = PATHS["b"]
-    narrow_port = Phantom.from_config(dataclasses.replace(PhantomConfig(), port_width=0.007), P_RCM)
-    narrow = robot.run(X, narrow_port, rcm, SETTINGS).metrics()  # the oblique shaft rubs the rim
+    narrow_port = Phantom(P_RCM, PhantomSettings(port_width=0.007))
+    narrow = robot.run(
+        X, rcm, phantom=narrow_port, settings=SETTINGS
+    ).metrics()  # the oblique shaft rubs the rim
     assert narrow["shaft_contacts"] > 0 and narrow["contacts"] == 0
-    short = robot.run(X, PHANTOM, rcm, settings(tool_length=0.06)).metrics()
+    short = robot.run(X, rcm, phantom=PHANTOM, settings=settings(tool_length=0.06)).metrics()
     assert short["contacts"] > 0  # the wrist has to enter the port
 
 
 def test_run_validates_its_inputs():
     X, rcm = PATHS["a"]
     with pytest.raises(ValueError, match="path must have shape"):
-        robot.run(X[:, :2], PHANTOM, rcm, SETTINGS)
+        robot.run(X[:, :2], rcm, phantom=PHANTOM, settings=SETTINGS)
     with pytest.raises(ValueError, match="port must have shape"):
-        robot.run(X, PHANTOM, rcm[:2], SETTINGS)
+        robot.run(X, rcm[:2], phantom=PHANTOM, settings=SETTINGS)
     with pytest.raises(ValueError, match=r"misses the RCM by 20\.00 mm"):
-        robot.run(X, PHANTOM, rcm + [0.02, 0.0, 0.0], SETTINGS)
-    with pytest.raises(ValueError, match="robot.rate must be positive"):
-        robot.run(X, PHANTOM, rcm, settings(rate=0.0))
+        robot.run(X, rcm + [0.02, 0.0, 0.0], phantom=PHANTOM, settings=SETTINGS)
+    with pytest.raises(ValueError, match="robot.rate=0.0 is invalid"):
+        robot.run(X, rcm, phantom=PHANTOM, settings=settings(rate=0.0))
     with pytest.raises(ValueError, match=r"port=.* above the phantom's upper wall"):
-        robot.run(X, PHANTOM, rcm + [0.0, 0.0, 0.02], SETTINGS)
+        robot.run(X, rcm + [0.0, 0.0, 0.02], phantom=PHANTOM, settings=SETTINGS)
     outside = np.concatenate([X, rcm[None] + [0.0, 0.0, 0.05]])
     with pytest.raises(ValueError, match=r"path\[-1\]=.* not inside the phantom's cavity"):
-        robot.run(outside, PHANTOM, rcm, SETTINGS)
+        robot.run(outside, rcm, phantom=PHANTOM, settings=SETTINGS)
 
 
 @pytest.mark.parametrize(
     ("field", "value", "match"),
     [
-        ("name", "ur5", "robot.name must be one of ['iiwa', 'lwr4plus'], got 'ur5'"),
-        ("tool_length", 0.0, "robot.tool_length must be in (0, 1] m, got 0.0"),
+        ("name", "ur5", "robot.name='ur5' is invalid: it must be one of ['lwr4plus', 'iiwa']"),
+        ("tool_length", 0.0, "robot.tool_length=0.0 is invalid: it must be in (0.0, 1.0]"),
         (
             "tool_diameter",
             0.035,
             "robot.tool_diameter 0.035 must be smaller than phantom.port_width 0.03",
         ),
-        ("rate", 0, "robot.rate must be positive, got 0"),
-        ("substeps", 1.5, "robot.substeps must be a positive integer, got 1.5"),
-        ("solver_iterations", 0, "robot.solver_iterations must be a positive integer, got 0"),
-        ("port_tolerance", -0.001, "robot.port_tolerance must be positive"),
-        ("position_gain", 0.0, "robot.position_gain must be positive"),
-        ("velocity_gain", -1.0, "robot.velocity_gain must be >= 0"),
-        ("frames", 1, "robot.frames must be in [2, 1000]"),
+        ("rate", 0, "robot.rate=0 is invalid: it must be in (0.0, 10000.0]"),
+        ("substeps", 1.5, "robot.substeps=1.5 is invalid: it must be an integer in [1, 1000]"),
+        ("solver_iterations", 0, "robot.solver_iterations=0 is invalid: it must be an integer"),
+        ("port_tolerance", -0.001, "robot.port_tolerance=-0.001 is invalid: it must be finite"),
+        ("position_gain", 0.0, "robot.position_gain=0.0 is invalid: it must be finite and > 0"),
+        ("velocity_gain", -1.0, "robot.velocity_gain=-1.0 is invalid: it must be finite and >= 0"),
+        ("frames", 1, "robot.frames=1 is invalid: it must be an integer in [2, 10000]"),
         ("frames", 1001, "robot.frames must be in [2, 1000]"),
-        ("fps", 0.0, "robot.fps must be > 0"),
-        ("image", [480], "robot.image must be [width, height], each >= 8 pixels, got [480]"),
-        ("image", [480, 4], "robot.image must be [width, height]"),
+        ("fps", 0.0, "robot.fps=0.0 is invalid: it must be in (0.0, 100.0]"),
+        ("image", [480], "robot.image=[480] is invalid: it must be [width, height], each an"),
+        ("image", [480, 4], "robot.image=[480, 4] is invalid"),
     ],
 )
 def test_check_options_names_the_bad_setting(field, value, match):
@@ -463,7 +468,7 @@ def test_key_samples_cover_approach_passage_and_insertion():
 def learned_run():
     """The paper profile's learned new-RCM path as notebook 06 saved it (seed 0), executed."""
     saved = np.load(Path(__file__).resolve().parents[1] / "results" / "data" / "robot_run.npz")
-    return saved, robot.run(saved["tip_planned"], PHANTOM, P_RCM_NEW, SETTINGS)
+    return saved, robot.run(saved["tip_planned"], P_RCM_NEW, phantom=PHANTOM, settings=SETTINGS)
 
 
 def test_the_learned_path_is_executed_within_the_acceptance_numbers(learned_run):

@@ -10,9 +10,9 @@ import sys
 import numpy as np
 import pytest
 
-from rcmskill.dmp import DMP
-from rcmskill.geometry import closest_approach
-from rcmskill.skill import Skill, learn_skill
+from rcmskill.core.dmp import DMP
+from rcmskill.core.geometry import closest_approach
+from rcmskill.core.skill import Skill, learn_skill
 
 
 def test_gmm_fit_reports_em(cfg, skill):
@@ -46,7 +46,7 @@ def test_the_covariance_setting_chooses_the_band(cfg, skill, demonstrations):
     X = demonstrations[:, ::4]
     dmp = DMP(**{**skill.dmp.settings(), "n_steps": X.shape[1]})
     gmm = dataclasses.replace(cfg.gmm, covariance="exact")
-    exact = learn_skill(X, dmp, gmm, goal=skill.goal, seed=0)
+    exact = learn_skill(X, dmp=dmp, settings=gmm, goal=skill.goal, seed=0)
     t = dmp.dt * np.arange(dmp.n_steps)
     mean, cov = exact.forcing_gmr().predict(t, covariance="exact")
     np.testing.assert_array_equal(exact.forcing_cov, cov)
@@ -79,10 +79,10 @@ def test_the_same_seed_gives_the_same_skill(cfg, demonstrations, skill):
     X = demonstrations[:, ::4]
     dmp = DMP(**{**skill.dmp.settings(), "n_steps": X.shape[1]})
     gmm = dataclasses.replace(cfg.gmm, init="kmeans")
-    a, b = (learn_skill(X, dmp, gmm, goal=skill.goal, seed=0) for _ in range(2))
+    a, b = (learn_skill(X, dmp=dmp, settings=gmm, goal=skill.goal, seed=0) for _ in range(2))
     np.testing.assert_array_equal(a.omega, b.omega)
     np.testing.assert_array_equal(a.forcing.means, b.forcing.means)
-    c = learn_skill(X, dmp, gmm, goal=skill.goal, seed=np.random.default_rng(1))
+    c = learn_skill(X, dmp=dmp, settings=gmm, goal=skill.goal, seed=np.random.default_rng(1))
     assert not np.array_equal(c.forcing.means, a.forcing.means)
 
 
@@ -113,7 +113,7 @@ def test_a_loaded_skill_runs_without_scikit_learn_or_scipy(skill, tmp_path):
     path.write_text(json.dumps(skill.to_dict()))
     code = (
         "import json, sys\n"
-        "from rcmskill.skill import Skill\n"
+        "from rcmskill.core.skill import Skill\n"
         f"s = Skill.from_dict(json.loads(open({str(path)!r}).read()))\n"
         "X = s.rollout(s.start).X\n"
         "s.forcing_gmr().predict(s.time, covariance='paper')\n"
@@ -126,4 +126,4 @@ def test_a_loaded_skill_runs_without_scikit_learn_or_scipy(skill, tmp_path):
 
 def test_learn_skill_checks_the_demonstrations_shape(cfg, skill, demonstrations):
     with pytest.raises(ValueError, match=r"\(n_demos, 1000, dim\)"):
-        learn_skill(demonstrations[:, :999], skill.dmp, cfg.gmm, goal=None, seed=0)
+        learn_skill(demonstrations[:, :999], dmp=skill.dmp, settings=cfg.gmm)

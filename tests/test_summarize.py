@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from rcmskill import summarize
-from rcmskill.readme import blocks
+from rcmskill.reporting import summarize
+from rcmskill.reporting.readme import blocks
 
 
 def _job(root, num, seed, passage, em=50):

@@ -12,11 +12,24 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rcmskill import tasks
-from rcmskill.config import compose
-from rcmskill.costs import Acceleration, LineDistance, PointDistance, TerminalGoal, ViaPoint
-from rcmskill.geometry import closest_approach, distance_to_segment
-from rcmskill.pi2 import PI2, shape_noise
+from rcmskill.core.geometry import closest_approach, distance_to_segment
+from rcmskill.learning import tasks
+from rcmskill.learning.costs import (
+    Acceleration,
+    LineDistance,
+    PointDistance,
+    TerminalGoal,
+    ViaPoint,
+)
+from rcmskill.learning.pi2 import PI2, shape_noise
+from rcmskill.learning.tasks import CostSettings
+from rcmskill.pipeline.config import compose
+
+
+def new_task(cfg, skill, goal, **kwargs):
+    """The new-RCM task with ``cfg``'s settings (its port, task and cost weights)."""
+    args = {"rcm_new": cfg.rcm.new, "start": skill.start, "goal": goal, "task": cfg.pi2.new}
+    return tasks.new_problem(skill, costs=cfg.pi2, **{**args, **kwargs})
 
 
 def rms_mm(X, reference):
@@ -36,25 +49,12 @@ def original(cfg, skill, goal):
     The control has the same exploration draws (its own generator, seeded alike) and the same
     schedule; it weighs every rollout equally, so it does not learn.
     """
-    problem = tasks.original_problem(
-        skill, cfg.pi2, start=skill.start, goal=goal, rng=np.random.default_rng(0)
-    )
     task = cfg.pi2.original
-    run = tasks.learn(problem, task, cfg.pi2, np.random.default_rng(1))
-    control = PI2(
-        n_rollouts=task.n_rollouts,
-        lam=task.lam,
-        noise_decay=task.noise_decay,
-        n_reuse=cfg.pi2.n_reuse,
-        uniform=True,
-    ).run(
-        problem,
-        budget=task.n_updates * task.n_rollouts,
-        noise=task.noise,
-        goal_noise=task.goal_noise,
-        rng=np.random.default_rng(1),
-        snapshots=tuple(task.snapshots),
+    problem = tasks.original_problem(
+        skill, start=skill.start, goal=goal, task=task, costs=cfg.pi2, rng=np.random.default_rng(0)
     )
+    run = tasks.learn(problem, rng=np.random.default_rng(1))
+    control = tasks.learn(problem, learner=PI2(task, uniform=True), rng=np.random.default_rng(1))
     return problem, run, control
 
 
@@ -66,10 +66,7 @@ def quick():
 
 @pytest.fixture(scope="module")
 def new_run(quick, skill, goal):
-    problem = tasks.new_problem(
-        skill, quick.pi2, start=skill.start, goal=goal, rcm_new=quick.rcm.new
-    )
-    return tasks.learn(problem, quick.pi2.new, quick.pi2, np.random.default_rng(0))
+    return tasks.learn(new_task(quick, skill, goal), rng=np.random.default_rng(0))
 
 
 # -- Fig. 6: the original RCM --------------------------------------------------------------------
@@ -102,8 +99,8 @@ def test_the_spread_follows_the_exploration_schedule_whatever_learning_does(
     """Why the rollouts' spread is no evidence of learning.
 
     A rollout's deviation from the mean rollout is ``J eps`` (the path is affine in theta,
-    :meth:`rcmskill.problem.Problem.path_affine`): it does not depend on the mean at all. The
-    spread is the exploration's, ``sigma_u = noise * noise_decay**u`` times a stationary random
+    :meth:`rcmskill.learning.problem.Problem.path_affine`): it does not depend on the mean at all.
+    The spread is the exploration's, ``sigma_u = noise * noise_decay**u`` times a stationary random
     factor, in the learning run and in the control run alike (to rounding, with the same
     draws). Its last-to-first ratio is ``noise_decay**(n - 1)`` up to the scatter of one
     update's ``K = 10`` rollouts (some 10 %), averaged over 100 updates within 3 %; with the
@@ -175,21 +172,17 @@ def test_snapshots_hold_the_rollouts_of_the_asked_updates(quick, new_run):
 
 def test_the_literal_rcm_reading_drags_the_path_into_the_port(cfg, skill, goal):
     task = dataclasses.replace(cfg.pi2.new, n_updates=150)
-    pi2 = dataclasses.replace(cfg.pi2, new=task)
-    problem = tasks.new_problem(
-        skill, pi2, start=skill.start, goal=goal, rcm_new=cfg.rcm.new, rcm_cost="per_step"
-    )
+    problem = new_task(cfg, skill, goal, task=task, rcm_cost="per_step")
     assert isinstance(problem.cost.terms[-1], PointDistance)
-    run = tasks.learn(problem, task, pi2, np.random.default_rng(0))
+    run = tasks.learn(problem, rng=np.random.default_rng(0))
     d, _ = closest_approach(run.trajectory, cfg.rcm.new)
     assert d < 1e-3
     assert np.linalg.norm(run.trajectory[-1] - goal) > 0.05
 
 
 def test_the_same_seed_gives_the_same_numbers(cfg, skill, goal):
-    task = dataclasses.replace(cfg.pi2.new, n_updates=20)
-    problem = tasks.new_problem(skill, cfg.pi2, start=skill.start, goal=goal, rcm_new=cfg.rcm.new)
-    a, b, c = (tasks.learn(problem, task, cfg.pi2, np.random.default_rng(s)) for s in (4, 4, 5))
+    problem = new_task(cfg, skill, goal, task=dataclasses.replace(cfg.pi2.new, n_updates=20))
+    a, b, c = (tasks.learn(problem, rng=np.random.default_rng(s)) for s in (4, 4, 5))
     np.testing.assert_array_equal(a.trajectory, b.trajectory)
     np.testing.assert_array_equal(a.cost, b.cost)
     assert not np.array_equal(a.trajectory, c.trajectory)
@@ -213,17 +206,15 @@ def rollout(skill):
 )
 def test_make_cost_composes_the_terms_of_sec_iv_b(skill, goal, rollout, rcm_cost, line, last):
     rcm = np.array([-0.345, 0.4342, 0.2521])
+    weights = CostSettings(eta1=2.0, eta2=3.0, eta3=7.0, sample_time=1e-3)
     cost = tasks.make_cost(
         skill.start,
         goal,
-        eta1=2.0,
-        eta2=3.0,
-        eta3=7.0,
         rcm=rcm,
         rcm_cost=rcm_cost,
         line=line,
         terminal_weight=5.0,
-        sample_time=1e-3,
+        costs=weights,
     )
     through = rcm if line == "via_rcm" else None
     terms = (
@@ -238,14 +229,12 @@ def test_make_cost_composes_the_terms_of_sec_iv_b(skill, goal, rollout, rcm_cost
     no_rcm = tasks.make_cost(
         skill.start,
         goal,
-        eta1=2.0,
-        eta2=3.0,
-        eta3=0.0,
         rcm=None,
         rcm_cost=rcm_cost,
         line="start_goal",
         terminal_weight=5.0,
-        sample_time=1e-3,
+        costs=weights,
+        eta3=0.0,
     )
     assert len(no_rcm.terms) == 3
 
@@ -258,22 +247,20 @@ def test_make_cost_composes_the_terms_of_sec_iv_b(skill, goal, rollout, rcm_cost
         ({"eta2": np.nan}, "eta2"),
         ({"eta3": -5.0}, "eta3"),
         ({"terminal_weight": -1.0}, "terminal_weight"),
-        ({"line": "curvy"}, "line must be one of"),
+        ({"line": "curvy"}, "line='curvy' is invalid: it must be one of"),
         ({"line": "via_rcm", "rcm": None}, "via_rcm' needs the rcm"),
         ({"line": "start_goal", "rcm": None}, "eta3 > 0 needs the rcm"),
-        ({"rcm_cost": "sometimes"}, "rcm_cost must be one of"),
+        ({"rcm_cost": "sometimes"}, "rcm_cost='sometimes' is invalid: it must be one of"),
     ],
 )
 def test_make_cost_refuses_bad_settings_by_name(cfg, skill, goal, changes, name):
+    weights = {k: changes.pop(k) for k in ("eta1", "eta2", "eta3") if k in changes}
     args = {
-        "eta1": cfg.pi2.eta1,
-        "eta2": cfg.pi2.eta2,
-        "eta3": cfg.pi2.eta3,
         "rcm": np.asarray(cfg.rcm.new),
         "rcm_cost": cfg.pi2.new.rcm_cost,
         "line": cfg.pi2.new.line,
         "terminal_weight": cfg.pi2.new.terminal_weight,
-        "sample_time": cfg.pi2.sample_time,
+        "costs": dataclasses.replace(CostSettings(), **weights),
         **changes,
     }
     with pytest.raises(ValueError, match=name):
@@ -291,21 +278,16 @@ def test_make_cost_refuses_bad_settings_by_name(cfg, skill, goal, changes, name)
     ],
 )
 def test_new_problem_refuses_bad_points_by_name(cfg, skill, goal, kwargs, name):
-    args = {"start": skill.start, "goal": goal, "rcm_new": cfg.rcm.new, **kwargs}
     with pytest.raises(ValueError, match=name):
-        tasks.new_problem(skill, cfg.pi2, **args)
+        new_task(cfg, skill, **{"goal": goal, **kwargs})
 
 
 @pytest.mark.parametrize("name", ["disturbance", "goal_disturbance"])
 @pytest.mark.parametrize("value", [-1.0, np.nan])
 def test_original_problem_refuses_a_bad_disturbance(cfg, skill, goal, name, value):
-    pi2 = dataclasses.replace(
-        cfg.pi2, original=dataclasses.replace(cfg.pi2.original, **{name: value})
-    )
-    with pytest.raises(ValueError, match=f"pi2.original.{name}="):
-        tasks.original_problem(
-            skill, pi2, start=skill.start, goal=goal, rng=np.random.default_rng(0)
-        )
+    task = dataclasses.replace(cfg.pi2.original, **{name: value})
+    with pytest.raises(ValueError, match=f"task.{name}="):
+        tasks.original_problem(skill, start=skill.start, goal=goal, task=task, rng=0)
 
 
 @pytest.mark.parametrize(
@@ -319,8 +301,21 @@ def test_original_problem_refuses_a_bad_disturbance(cfg, skill, goal, name, valu
         ({"goal_noise": -1.0}, "goal_noise"),
     ],
 )
-def test_learn_refuses_bad_task_settings_by_name(cfg, skill, goal, changes, name):
-    problem = tasks.new_problem(skill, cfg.pi2, start=skill.start, goal=goal, rcm_new=cfg.rcm.new)
+def test_a_task_refuses_bad_settings_by_name(cfg, skill, goal, changes, name):
     task = dataclasses.replace(cfg.pi2.new, **{"n_updates": 2, **changes})
-    with pytest.raises(ValueError, match=name):
-        tasks.learn(problem, task, cfg.pi2, np.random.default_rng(0))
+    with pytest.raises(ValueError, match=f"task.{name}="):
+        new_task(cfg, skill, goal, task=task)
+
+
+def test_the_paper_tasks_need_no_settings(skill):
+    """``new_problem(skill)`` and ``original_problem(skill)`` are the paper's tasks, and
+    ``learn`` runs each with its own budget and exploration."""
+    new = tasks.new_problem(skill)
+    assert new.task == tasks.NewTask() and new.name == "new_rcm"
+    np.testing.assert_array_equal(new.rcm, [-0.345, 0.4342, 0.2521])
+    np.testing.assert_array_equal(new.x0, skill.start)
+    short = tasks.new_problem(skill, task=tasks.NewTask(n_updates=2))
+    result = tasks.learn(short, rng=0)
+    assert result.total_rollouts == 2 * tasks.NewTask.n_rollouts
+    original = tasks.original_problem(skill)
+    assert original.task == tasks.OriginalTask() and original.learn_goal

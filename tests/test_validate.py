@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from rcmskill import demos
-from rcmskill.config import compose
-from rcmskill.validate import check
+from rcmskill.pipeline.config import compose
+from rcmskill.pipeline.validate import check
 
 
 def test_the_paper_profile_passes_unchanged():
@@ -42,32 +42,33 @@ def test_the_paper_profile_passes_unchanged():
             r"rcm.original=null takes it from your demonstrations \(demos=file\)",
         ),
         ("goal=null", r"goal=null takes it from your demonstrations"),
-        ("pi2.new.noise=-1", r"pi2.new.noise must be >= 0"),
-        ("pi2.original.n_rollouts=1", r"pi2.original: PI2 setting n_rollouts=1"),
-        ("pi2.new.snapshots=[]", r"pi2.new.snapshots must be a non-empty list"),
-        ("pi2.new.rcm_cost=sometimes", r"pi2.new.rcm_cost must be"),
+        ("pi2.new.noise=-1", r"pi2.new.noise=-1.0 is invalid: it must be finite and > 0"),
+        (
+            "pi2.original.n_rollouts=1",
+            r"pi2.original.n_rollouts=1 is invalid: it must be an integer",
+        ),
+        ("pi2.original.n_reuse=10", r"pi2.original: PI2 setting n_reuse=10 is invalid"),
+        ("pi2.new.snapshots=[]", r"pi2.new.snapshots=\[\] is invalid: it must be a non-empty list"),
         ("dmp.k_p=5.0", r"dmp: DMP: explicit Euler is unstable"),
-        ("gmm.covariance=diagonal", r"gmm.covariance must be 'paper' or 'exact'"),
-        ("reproduction.readings=[eq3]", r"reproduction.readings must be"),
-        ("robot.name=ur5", r"robot.name must be one of"),
+        (
+            "dmp.n_basis=2000",
+            r"dmp.n_basis=2000 is invalid: it must be at most the demonstrations'",
+        ),
+        ("seed=-1", r"seed=-1 is invalid: it must be an integer in \[0, "),
         (
             "robot.tool_diameter=0.04",
             r"robot.tool_diameter 0.04 must be smaller than phantom.port_width",
         ),
-        ("robot.frames=1", r"robot.frames"),
-        ("claims.passage_mm=0", r"claims.passage_mm must be > 0"),
-        ("notebooks=[fig_everything]", r"notebooks: unknown name\(s\) \['fig_everything'\]"),
-        ("jobs=0", r"jobs must be >= 1"),
-        ("log_level=loud", r"log_level must be one of"),
+        ("robot.frames=1", r"robot.frames=1 is invalid"),
+        ("claims.passage_mm=0", r"claims.passage_mm=0.0 is invalid: it must be finite and > 0"),
+        ("jobs=0", r"jobs=0 is invalid: it must be an integer in \[1, 256\]"),
         ("demos.tremor_band=[8.0,800.0]", r"demos: tremor_band"),
         ("learner=pibb", None),
-        ("learner=pibb learner.h=-1", r"learner: PIBBConfig.h=-1.0 is invalid"),
-        ("learners.names=[pi2,pi3]", r"learners.names must be distinct names"),
+        ("learner=pibb learner.h=-1", r"learner.h=-1.0 is invalid: it must be finite and > 0"),
         ("learners.target_rollouts=99999", r"target_rollouts .* <= budget"),
-        ("learners.cma_es.popsize=1", r"learners.cma_es: CMAESConfig.popsize=1 is invalid"),
-        ("rcm_map.grid=[0,3]", r"rcm_map.grid must be"),
-        ("rcm_map.extent=[-0.1,0.1]", r"rcm_map.extent must be"),
-        ("rcm_map.learner=newton", r"rcm_map.learner must be one of"),
+        ("learners.cma_es.popsize=1", r"learners.cma_es.popsize=1 is invalid"),
+        ("rcm_map.grid=[0,3]", r"rcm_map.grid=\[0, 3\] is invalid"),
+        ("rcm_map.extent=[-0.1,0.1]", r"rcm_map.extent=\[-0.1, 0.1\] is invalid"),
     ],
 )
 def test_a_bad_setting_is_refused_naming_the_key(override, message):
@@ -76,6 +77,32 @@ def test_a_bad_setting_is_refused_naming_the_key(override, message):
         return
     with pytest.raises(ValueError, match=message):
         check(compose(override.split()))
+
+
+@pytest.mark.parametrize(
+    "override",
+    [
+        "pi2.new.rcm_cost=sometimes",
+        "gmm.covariance=diagonal",
+        "reproduction.readings=[eq3]",
+        "robot.name=ur5",
+        "notebooks=[fig_everything]",
+        "log_level=loud",
+        "learners.names=[pi2,pi3]",
+        "rcm_map.learner=newton",
+        "demos.units=cm",
+    ],
+)
+def test_an_unknown_choice_is_refused_when_composed_naming_the_key(override):
+    """The choices are Enum fields: OmegaConf refuses an unknown one at composition, naming
+    the key and the valid values."""
+    key, value = override.split("=")
+    with pytest.raises(Exception, match=key.split(".")[-1]) as err:
+        compose(
+            ["demos=file", "demos.path=x.csv", override] if key.startswith("demos") else [override]
+        )
+    text = f"{err.value} {err.value.__cause__}"  # what Hydra prints: the override and why
+    assert "Invalid value" in text and value.strip("[]").split(",")[-1] in text
 
 
 def _write(folder, recordings, scale=1.0):

@@ -1,3 +1,3 @@
-# Defaults: the dataclass claims_schema in rcmskill.config.
+# Defaults: rcmskill.experiments.claims.ClaimsSettings.
 defaults:
   - claims_schema

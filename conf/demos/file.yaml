@@ -1,4 +1,4 @@
-# Your own demonstrations: demos=file demos.path=PATH (a CSV/NPZ file, a directory or a glob).
-# Defaults: the dataclass file_schema in rcmskill.config (units, transform, rcm_tolerance, ...).
+# Your own demonstrations: demos=file demos.path=PATH (a file, a directory or a glob).
+# Defaults: rcmskill.demos.FileDemos (units, transform, rcm_tolerance, ...).
 defaults:
   - file_schema

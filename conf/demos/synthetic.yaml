@@ -1,3 +1,3 @@
-# The synthetic hands-on demonstrator (METHOD.md, "Demonstrations"); defaults: synthetic_schema.
+# The synthetic hands-on demonstrator (docs/method.md); defaults: rcmskill.demos.SyntheticDemos.
 defaults:
   - synthetic_schema

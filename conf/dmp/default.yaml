@@ -1,3 +1,3 @@
-# Defaults: the dataclass dmp_schema in rcmskill.config.
+# Defaults: rcmskill.core.DMPSettings.
 defaults:
   - dmp_schema

@@ -1,3 +1,3 @@
-# Defaults: the dataclass gmm_schema in rcmskill.config.
+# Defaults: rcmskill.core.SkillSettings.
 defaults:
   - gmm_schema

@@ -1,3 +1,3 @@
-# The learner of the tasks (notebooks 04-06, 08); defaults: pibb_schema in rcmskill.config.
+# The learner of the tasks (notebooks 04-06); defaults: rcmskill.learning.PIBBSettings.
 defaults:
   - pibb_schema

@@ -1,3 +1,3 @@
-# The learners' comparison (Fig. 12); defaults: learners_schema in rcmskill.config.
+# The learners' comparison (Fig. 12); defaults: rcmskill.experiments.learners.ComparisonSettings.
 defaults:
   - learners_schema

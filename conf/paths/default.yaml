@@ -1,3 +1,3 @@
-# Defaults: the dataclass paths_schema in rcmskill.config.
+# Defaults: rcmskill.pipeline.config.PathsConfig.
 defaults:
   - paths_schema

@@ -1,3 +1,3 @@
-# Defaults: the dataclass phantom_schema in rcmskill.config.
+# Defaults: rcmskill.sim.PhantomSettings.
 defaults:
   - phantom_schema

@@ -1,3 +1,3 @@
-# Defaults: the dataclass pi2_schema in rcmskill.config.
+# Defaults: rcmskill.learning.tasks (CostSettings, OriginalTask, NewTask).
 defaults:
   - pi2_schema

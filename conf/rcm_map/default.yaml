@@ -1,3 +1,3 @@
-# Where the skill transfers (Fig. 13); defaults: rcm_map_schema in rcmskill.config.
+# Where the skill transfers (Fig. 13); defaults: rcmskill.experiments.rcm_map.MapSettings.
 defaults:
   - rcm_map_schema

@@ -19,67 +19,78 @@ Notation (used by every module):
 - ``h_k``: GMR activations of eq. (9), shape (n, K);
 - ``F``: forcing term of eq. (1), shape (..., n_steps, dim).
 
-Modules: :mod:`~rcmskill.config` (every default), :mod:`~rcmskill.demos`
-(demonstrations), :mod:`~rcmskill.dmp` (eq. 1), :mod:`~rcmskill.gmr` (eqs. 3-10),
-:mod:`~rcmskill.skill` (demonstrations to a skill), :mod:`~rcmskill.costs`,
-:mod:`~rcmskill.problem` and :mod:`~rcmskill.pi2` (eqs. 11-15), :mod:`~rcmskill.tasks`
-(sec. IV.B), :mod:`~rcmskill.phantom`, :mod:`~rcmskill.robot` (Figs. 10-11),
-:mod:`~rcmskill.experiments` (one function per notebook), :mod:`~rcmskill.results`.
+The library is layered; imports point down only (``docs/layout.md``, checked by import-linter):
 
-Submodules are imported when first used, so that ``import rcmskill`` stays cheap and a
-notebook pays only for what it uses (scikit-learn for EM, PyBullet for the robot).
+- the science, usable alone in a few lines and with the paper's defaults:
+  :mod:`~rcmskill.core` (DMP, GMM/GMR, eq. 2), :mod:`~rcmskill.demos` (demonstrations),
+  :mod:`~rcmskill.learning` (the tasks, PI2 and the other learners, the optimum),
+  :mod:`~rcmskill.sim` (the phantom and the robot);
+- :mod:`~rcmskill.figures`: one module per figure;
+- :mod:`~rcmskill.experiments`: one module per notebook, a config to an outcome;
+- :mod:`~rcmskill.pipeline`: the config, the app, the notebooks' kernels, the results folder;
+- :mod:`~rcmskill.reporting`: statistics over seeds, the README's tables, the benchmark.
+
+Names are imported when first used, so that ``import rcmskill`` stays cheap and a notebook pays
+only for what it uses (scikit-learn for EM, cvxpy for the optimum, PyBullet for the robot)::
+
+    from rcmskill import demos, learn, learn_skill, new_problem, run_robot, solve_optimum
+
+    X = demos.synthesize(seed=0)                  # the paper's seven demonstrations
+    skill = learn_skill(X)                        # eqs. (1)-(10)
+    result = learn(new_problem(skill), rng=0)     # PI2 through P_RCM_new
 """
 
 from __future__ import annotations
 
 import importlib
 
-__all__ = [
-    "DMP",
-    "GMR",
-    "PI2",
-    "Problem",
-    "Rollout",
-    "Skill",
-    "config",
-    "costs",
+__version__ = "0.3.0"
+
+#: Top-level name -> (module, attribute).
+_NAMES = {
+    "DMP": ("core.dmp", "DMP"),
+    "GMR": ("core.gmr", "GMR"),
+    "Skill": ("core.skill", "Skill"),
+    "fit_gmm": ("core.gmr", "fit_gmm"),
+    "learn_skill": ("core.skill", "learn_skill"),
+    "fit_attractors": ("core.attractors", "fit_attractors"),
+    "GOAL": ("core.paper", "GOAL"),
+    "P_RCM": ("core.paper", "P_RCM"),
+    "P_RCM_NEW": ("core.paper", "P_RCM_NEW"),
+    "Problem": ("learning.problem", "Problem"),
+    "new_problem": ("learning.tasks", "new_problem"),
+    "original_problem": ("learning.tasks", "original_problem"),
+    "learn": ("learning.tasks", "learn"),
+    "PI2": ("learning.pi2", "PI2"),
+    "PIBB": ("learning.pibb", "PIBB"),
+    "PI2CMA": ("learning.pi2_cma", "PI2CMA"),
+    "CMAES": ("learning.cma_es", "CMAES"),
+    "solve_optimum": ("learning.optimum", "solve"),
+    "Phantom": ("sim.phantom", "Phantom"),
+    "run_robot": ("sim.robot.execution", "run"),
+}
+_PACKAGES = (
+    "core",
     "demos",
-    "dmp",
     "experiments",
     "figures",
-    "fit_gmm",
-    "geometry",
-    "gmr",
-    "learn_skill",
-    "phantom",
-    "pi2",
-    "problem",
-    "results",
-    "skill",
-    "tasks",
-]
+    "learning",
+    "pipeline",
+    "reporting",
+    "sim",
+)
 
-__version__ = "0.2.0"
-
-_NAMES = {
-    "DMP": "dmp",
-    "Rollout": "dmp",
-    "GMR": "gmr",
-    "fit_gmm": "gmr",
-    "PI2": "pi2",
-    "Problem": "problem",
-    "Skill": "skill",
-    "learn_skill": "skill",
-}
+__all__ = sorted([*_NAMES, *_PACKAGES])
 
 
 def __getattr__(name: str):
     if name in _NAMES:
-        return getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
-    if name in __all__ or name in ("robot", "learners", "optimum", "bench", "learning"):
+        module, attr = _NAMES[name]
+        return getattr(importlib.import_module(f".{module}", __name__), attr)
+    if name in _PACKAGES:
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'rcmskill' has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(__all__)
+    return __all__

@@ -3,8 +3,8 @@
 It composes ``conf/`` (structured: a misspelt key fails at once), checks every setting, the
 geometry and any demonstration files, runs the selected notebooks with papermill (``jobs`` at a
 time, each in its own kernel) into a working copy of ``paths.results``, and swaps it in when
-all of them have run (:mod:`rcmskill.app` says how a partial rerun, a failure, an interrupt and
-a missed claim behave).
+all of them have run (:mod:`rcmskill.pipeline.app` says how a partial rerun, a failure, an
+interrupt and a missed claim behave).
 
 Examples::
 
@@ -16,7 +16,7 @@ Examples::
 
 from __future__ import annotations
 
-from .app import entry
+from .pipeline.app import entry
 
 __all__ = ["entry"]
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import sys
 
-from .app import entry
-from .config import EXPERIMENT_ORDER as NOTEBOOKS
+from .experiments import EXPERIMENTS as NOTEBOOKS
+from .pipeline.app import entry
 
 __all__ = ["main"]
 

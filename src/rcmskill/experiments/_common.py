@@ -1,7 +1,14 @@
-"""What the experiments share: the outcome, the seeds, the skill and the new-RCM path."""
+"""What the experiments share: the outcome, the seeds, the skill and the new-RCM path.
+
+An experiment reads a typed config (:class:`rcmskill.pipeline.config.Config`, or any object
+with its sections) and makes an :class:`Outcome`. The config is handed to it through
+:func:`restrict`, which leaves only the sections the experiment declares (``SECTIONS``): reading
+another one raises, so the pipeline can trust ``SECTIONS`` when it merges a partial rerun.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 from dataclasses import asdict, dataclass, field
@@ -10,27 +17,81 @@ from pathlib import Path
 import numpy as np
 
 from .. import demos as demos_mod
-from ..cache import Cache, key
-from ..claims import check
-from ..dmp import DMP
-from ..geometry import closest_approach
-from ..learning import LearningResult
-from ..skill import Skill, learn_skill
+from ..core.dmp import DMP
+from ..core.geometry import closest_approach
+from ..core.skill import Skill, learn_skill
+from ..learning import make
+from ..learning.result import LearningResult
+from ..learning.tasks import learn as learn_with_task
+from ..learning.tasks import new_problem
+from ..sim.phantom import Phantom
+from ._cache import Cache, key
+from .claims import check
 
 __all__ = [
     "Learned",
     "Outcome",
+    "Undeclared",
     "learn",
     "learn_new_rcm",
     "learn_task",
     "load_demonstrations",
     "passage",
+    "phantom_of",
+    "restrict",
     "seeds",
 ]
+
+#: The config sections every experiment that learns the skill reads.
+SKILL_SECTIONS = ("seed", "rcm", "goal", "start", "demos", "dmp", "gmm", "claims")
 
 #: One generator per purpose, spawned from ``seed`` in this order (append only: a purpose's
 #: stream never depends on those after it).
 PURPOSES = ("demos", "gmm", "original", "new", "starts", "robot", "position", "control")
+
+
+class Undeclared:
+    """A config section an experiment did not declare: any use of it raises, naming both."""
+
+    def __init__(self, section: str, experiment: str):
+        self._where = (section, experiment)
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        section, experiment = self._where
+        raise AttributeError(
+            f"the experiment {experiment} reads the config section {section!r} "
+            f"({section}.{name}), which its SECTIONS does not declare"
+        )
+
+    def __repr__(self) -> str:
+        return f"<{self._where[0]}: not read by {self._where[1]}>"
+
+
+def restrict(cfg, sections, experiment: str):
+    """A copy of ``cfg`` with only ``sections`` (the rest :class:`Undeclared`).
+
+    Parameters
+    ----------
+    cfg : dataclass instance
+        The typed config.
+    sections : sequence of str
+        The top-level fields the experiment reads.
+    experiment : str
+        Its name, for the message.
+    """
+    names = [f.name for f in dataclasses.fields(cfg)]
+    unknown = sorted(set(sections) - set(names))
+    if unknown:
+        raise ValueError(f"{experiment}: SECTIONS names {unknown}, which the config lacks")
+    hidden = {n: Undeclared(n, experiment) for n in names if n not in sections}
+    return dataclasses.replace(cfg, **hidden)
+
+
+def phantom_of(cfg) -> Phantom:
+    """The phantom of the config (its upper wall through ``rcm.original``)."""
+    return Phantom(cfg.rcm.original, cfg.phantom)
 
 
 def seeds(seed: int) -> dict[str, np.random.Generator]:
@@ -54,7 +115,7 @@ class Outcome:
     metrics : dict
         Deterministic measurements (the same config gives the same numbers).
     claims : dict
-        Each claim's verdict (:func:`rcmskill.claims.check`).
+        Each claim's verdict (:func:`rcmskill.experiments.claims.check`).
     animations : dict of str to (frames, fps)
     timings : dict of str to float
         Wall times and speeds, which differ from run to run (kept out of ``metrics``).
@@ -128,7 +189,7 @@ def _load_skill(path: Path):
 
 def load_demonstrations(cfg) -> np.ndarray:
     """The demonstrations the config names (synthetic or files), shape (n_demos, n_samples, 3)."""
-    return demos_mod.from_config(
+    return demos_mod.from_settings(
         cfg.demos, rcm=cfg.rcm.original, goal=cfg.goal, seed=seeds(cfg.seed)["demos"]
     )
 
@@ -142,16 +203,16 @@ def learn(cfg, cache: str | Path | None = None) -> Learned:
 
     Parameters
     ----------
-    cfg : rcmskill.config.Config
+    cfg : rcmskill.pipeline.config.Config
     cache : path, optional
-        The run's cache folder (:class:`rcmskill.cache.Cache`); None computes.
+        The run's cache folder (:class:`~rcmskill.experiments._cache.Cache`); None computes.
     """
 
     def compute():
         X = load_demonstrations(cfg)
-        dmp = DMP.from_config(cfg.dmp, X.shape[1])
+        dmp = DMP.from_settings(cfg.dmp, X.shape[1])
         goal = np.asarray(cfg.goal, dtype=float)
-        return X, learn_skill(X, dmp, cfg.gmm, goal=goal, seed=seeds(cfg.seed)["gmm"])
+        return X, learn_skill(X, dmp=dmp, settings=cfg.gmm, goal=goal, seed=seeds(cfg.seed)["gmm"])
 
     X, skill = Cache(cache).get("skill", _skill_key(cfg), compute, _dump_skill, _load_skill)
     start = skill.start if cfg.start is None else np.asarray(cfg.start, dtype=float)
@@ -192,26 +253,29 @@ def _load_result(path: Path) -> LearningResult:
     return LearningResult(**arrays, **scalars)
 
 
-def learn_task(cfg, problem, task, rng: np.random.Generator) -> LearningResult:
+def learn_task(cfg, problem, rng: np.random.Generator, callback=None) -> LearningResult:
     """Learn ``problem`` with the configured learner (``learner``: the paper's PI2 by default).
 
-    PI2 takes the task's own settings (``task`` is ``pi2.original`` or ``pi2.new``); another
-    learner (:mod:`rcmskill.learners`) its own, with the task's budget
-    (``n_updates * n_rollouts`` rollouts), initial exploration and snapshots.
+    PI2 takes the task's own settings (``problem.task``: ``pi2.original`` or ``pi2.new``);
+    another learner its own (the ``learner`` section), with the task's budget
+    (``n_updates * n_rollouts`` rollouts), initial exploration and snapshots
+    (:func:`rcmskill.learning.learn`).
     """
-    from .. import tasks
+    name = cfg.learner.name
+    learner = None if name == "pi2" else make(name, cfg.learner)
+    return learn_with_task(problem, learner=learner, rng=rng, callback=callback)
 
-    if cfg.learner.name == "pi2":
-        return tasks.learn(problem, task, cfg.pi2, rng)
-    from ..learners import make
 
-    return make(cfg.learner.name, cfg.learner).run(
-        problem,
-        budget=int(task.n_updates) * int(task.n_rollouts),
-        noise=task.noise,
-        goal_noise=task.goal_noise,
-        rng=rng,
-        snapshots=tuple(task.snapshots),
+def new_rcm_problem(cfg, learned: Learned, port=None, rcm_cost=None):
+    """The new-RCM task of the config (Figs. 7-9): its skill, start, goal, port, settings."""
+    return new_problem(
+        learned.skill,
+        rcm_new=cfg.rcm.new if port is None else port,
+        start=learned.start,
+        goal=learned.goal,
+        task=cfg.pi2.new,
+        costs=cfg.pi2,
+        rcm_cost=rcm_cost,
     )
 
 
@@ -220,13 +284,9 @@ def learn_new_rcm(cfg, learned: Learned, cache: str | Path | None = None) -> Lea
 
     The same run feeds Figs. 7-9 and the robot (Figs. 10-11); in one app run it is computed once.
     """
-    from .. import tasks
 
     def compute():
-        problem = tasks.new_problem(
-            learned.skill, cfg.pi2, start=learned.start, goal=learned.goal, rcm_new=cfg.rcm.new
-        )
-        return learn_task(cfg, problem, cfg.pi2.new, seeds(cfg.seed)["new"])
+        return learn_task(cfg, new_rcm_problem(cfg, learned), seeds(cfg.seed)["new"])
 
     digest = key(_skill_key(cfg), asdict(cfg.pi2), asdict(cfg.learner), cfg.rcm.new, cfg.start)
     return Cache(cache).get("new_rcm", digest, compute, _dump_result, _load_result)

@@ -1,0 +1,143 @@
+"""Running notebooks with papermill, a few at a time, each in a kernel this process owns.
+
+Each notebook gets its own :class:`jupyter_client.KernelManager` (handed to papermill), so that
+an interrupt (Ctrl-C) can cancel the queued notebooks and shut the running kernels down at once
+instead of letting them run to the end. Executed copies keep no timing metadata and no paths of
+this machine, so the same config gives the same executed notebooks.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+__all__ = ["Interrupted", "NotebookRunner", "scrub"]
+
+#: papermill's per-notebook and per-cell metadata that differs from run to run.
+_TIMING = [
+    f"{where}.papermill.{key}"
+    for where in ("metadata", "cell.metadata")
+    for key in ("start_time", "end_time", "duration")
+] + ["cell.metadata.execution"]
+
+
+class Interrupted(Exception):
+    """The run was interrupted (Ctrl-C) and its notebooks stopped."""
+
+
+def scrub(path: Path, replacements: dict[str, str]) -> None:
+    """Rewrite an executed notebook: this machine's paths replaced, and with nbstripout (outputs
+    kept) the timing metadata removed and the cell ids numbered (papermill draws random ones)."""
+    import nbformat
+    from nbstripout import strip_output
+
+    if not path.exists():
+        return
+    text = path.read_text()
+    for old, new in replacements.items():
+        text = text.replace(old, new)
+    nb = nbformat.reads(text, as_version=nbformat.NO_CONVERT)
+    strip_output(nb, keep_output=True, keep_count=True, keep_id=False, extra_keys=_TIMING)
+    path.write_text(nbformat.writes(nb) + "\n")
+
+
+class NotebookRunner:
+    """Execute notebooks ``n_workers`` at a time.
+
+    Parameters
+    ----------
+    n_workers : int
+    log : callable
+        Prints one progress line (``log(text)``).
+    quiet : bool
+        Start the kernels with ``--log-level=ERROR`` (no transport warning).
+    """
+
+    def __init__(self, n_workers: int, log, *, quiet: bool):
+        self.n_workers, self.log, self.quiet = int(n_workers), log, quiet
+        self._kernels: dict[str, object] = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        #: Wall seconds of each notebook that ran.
+        self.times: dict[str, float] = {}
+
+    def _one(self, i: int, n: int, name: str, source: Path, output: Path, params: dict):
+        import papermill
+        from jupyter_client.manager import KernelManager
+
+        if self._stop.is_set():
+            return name, "cancelled"
+        km = KernelManager(kernel_name="python3")
+        with self._lock:
+            self._kernels[name] = km
+        t0 = time.perf_counter()
+        extra = ["--log-level=ERROR"] if self.quiet else []
+        try:
+            papermill.execute_notebook(
+                str(source),
+                str(output),
+                parameters=params,
+                kernel_name="python3",
+                # no cwd: papermill would chdir the whole process, and two notebooks running at
+                # once would leave it in the wrong folder; the kernels start in the launch folder
+                progress_bar=False,
+                km=km,
+                extra_arguments=extra,
+            )
+        except papermill.PapermillExecutionError as e:
+            if self._stop.is_set():
+                return name, "cancelled"
+            self.log(f"[{i}/{n}] {source.name} FAILED after {time.perf_counter() - t0:.1f} s")
+            return name, e
+        except Exception as e:  # a dead kernel after an interrupt, or a kernel that never started
+            if self._stop.is_set():
+                return name, "cancelled"
+            self.log(f"[{i}/{n}] {source.name} FAILED after {time.perf_counter() - t0:.1f} s")
+            return name, e
+        finally:
+            with self._lock:
+                self._kernels.pop(name, None)
+            try:
+                if km.has_kernel:
+                    km.shutdown_kernel(now=True)
+            except Exception:  # noqa: BLE001 - already gone
+                pass
+        self.times[name] = time.perf_counter() - t0
+        self.log(f"[{i}/{n}] {source.name} done in {self.times[name]:.1f} s")
+        return name, None
+
+    def run(self, jobs: list[tuple[str, Path, Path, dict]]) -> dict[str, object]:
+        """Run ``jobs`` = [(name, source, output, parameters)]; returns {name: error or None}.
+
+        Raises
+        ------
+        Interrupted
+            On Ctrl-C: queued notebooks are cancelled and running kernels shut down first.
+        """
+        logging.getLogger("papermill").setLevel(logging.WARNING)
+        logging.getLogger("traitlets").setLevel(logging.ERROR)
+        n = len(jobs)
+        for i, (_, source, _, _) in enumerate(jobs, start=1):
+            self.log(f"[{i}/{n}] {source.name} queued")
+        pool = ThreadPoolExecutor(max_workers=self.n_workers)
+        futures = [pool.submit(self._one, i, n, *job) for i, job in enumerate(jobs, start=1)]
+        try:
+            out = dict(f.result() for f in futures)
+        except KeyboardInterrupt:
+            self._stop.set()
+            for f in futures:
+                f.cancel()
+            with self._lock:
+                kernels = list(self._kernels.values())
+            for km in kernels:
+                try:
+                    km.shutdown_kernel(now=True)
+                except Exception:  # noqa: BLE001 - shutting down anyway
+                    pass
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise Interrupted from None
+        pool.shutdown(wait=True)
+        return out

@@ -1,0 +1,407 @@
+"""Benchmark: medians of repeated runs, ours against the peers measured in the same run.
+
+Run ``python -m rcmskill.bench [--json PATH] [--repeats N]``. It prints a table
+and optionally writes a JSON list of rows
+``{"name", "what", "ours_s", "peer", "peer_s"}`` (``peer`` and ``peer_s`` are
+null where there is no peer). BLAS runs single-threaded for every
+measurement, ours and the peers', so that the numbers do not depend on what
+the other core is doing. This is a script, not a test: it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from .. import demos
+from ..core.dmp import DMP
+from ..core.gmr import GMR, fit_gmm
+from ..core.paper import GOAL, P_RCM_NEW
+from ..core.skill import SkillSettings, learn_skill
+from ..learning import tasks
+from ..learning.pi2 import PI2
+
+GOAL, RCM_NEW = np.asarray(GOAL), np.asarray(P_RCM_NEW)
+
+
+def _dmp(n_basis: int = 30, n_steps: int = 1000) -> DMP:
+    return DMP(n_basis, n_steps)
+
+
+def _row(name: str, what: str, ours_s: float, peer: str | None = None, peer_s=None) -> dict:
+    """A row of the table: ours in seconds, and the peer measured in the same run (if any)."""
+    return {"name": name, "what": what, "ours_s": float(ours_s), "peer": peer, "peer_s": peer_s}
+
+
+def _timed(fn: Callable[[], object], n: int) -> float:
+    """Median seconds of ``n`` single calls of ``fn`` (for calls of a second or more)."""
+    times = []
+    for _ in range(n):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def median_time(fn: Callable[[], object], repeats: int, min_time: float = 0.02) -> float:
+    """Median seconds of one call of ``fn`` over ``repeats`` timings (each >= ``min_time``)."""
+    fn()  # warm-up
+    start = time.perf_counter()
+    fn()
+    once = max(time.perf_counter() - start, 1e-9)
+    number = max(1, int(min_time / once))
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - start) / number)
+    return float(np.median(times))
+
+
+def _dmp_rows(repeats: int) -> list[dict]:
+    from movement_primitives.dmp import DMP as PeerDMP
+
+    rows = []
+    rng = np.random.default_rng(0)
+    for label, n_roll, n_steps in (
+        ("", 10, 1000),
+        ("_10x_steps", 10, 10000),
+        ("_10x_rollouts", 100, 1000),
+    ):
+        dmp = _dmp(30, n_steps)
+        omega = rng.normal(size=(n_roll, 3, 30))
+        goal, x0 = GOAL, GOAL + np.array([0.0, 0.0, 0.23])
+        ours = median_time(lambda: dmp.rollout(omega, goal, x0), repeats)  # noqa: B023
+        peer = PeerDMP(
+            n_dims=3,
+            execution_time=1.0,
+            dt=1.0 / (n_steps - 1),
+            n_weights_per_dim=30,
+            int_dt=1.0 / (n_steps - 1),
+        )
+        peer.configure(start_y=x0, goal_y=goal)
+        weights = rng.normal(size=(n_roll, 90))
+
+        def peers(peer=peer, weights=weights):
+            for w in weights:  # the peer rolls out one DMP per call
+                peer.set_weights(w)
+                peer.open_loop()
+
+        peer_s = median_time(peers, max(3, repeats // 3))
+        rows.append(
+            {
+                "name": f"dmp_rollouts{label}",
+                "what": f"{n_roll} rollouts x {n_steps} steps, 3-D",
+                "ours_s": ours,
+                "peer": "movement_primitives DMP.open_loop",
+                "peer_s": peer_s,
+            }
+        )
+    return rows
+
+
+def _gmr_rows(repeats: int) -> list[dict]:
+    from gmr import GMM
+
+    rng = np.random.default_rng(1)
+    K, d = 10, 4
+    means = rng.normal(size=(K, d))
+    A = rng.normal(size=(K, d, d))
+    cov = A @ A.transpose(0, 2, 1) + 0.1 * np.eye(d)
+    priors = rng.dirichlet(np.ones(K))
+    ours, peer = GMR(priors, means, cov, [0]), GMM(K, priors, means, cov)
+    x = rng.normal(size=(1000, 1))
+    idx = np.array([0])
+    rows = [
+        {
+            "name": "gmr_predict",
+            "what": "1000 queries, K = 10, 4-D",
+            "ours_s": median_time(lambda: ours.predict(x, covariance="exact"), repeats),
+            "peer": "gmr GMM.predict",
+            "peer_s": median_time(lambda: peer.predict(idx, x), repeats),
+        }
+    ]
+    X = demos.synthesize(seed=0)
+    dmp = _dmp()
+    F = dmp.forcing_targets(X, np.broadcast_to(GOAL, (7, 3)))
+    data = np.hstack([np.tile(np.arange(1000.0), 7)[:, None], F.reshape(-1, 3)])
+    g = SkillSettings()
+    em = {"tol": g.tol, "max_iter": g.max_iter, "reg_covar": g.reg_covar, "init": "kmeans"}
+
+    def peer_fit():
+        GMM(K, random_state=np.random.RandomState(0)).from_samples(data, n_iter=100)
+
+    rows.append(
+        {
+            "name": "gmm_fit",
+            "what": "EM, K = 10, 7 x 1000 samples of (t, F)",
+            "ours_s": median_time(lambda: fit_gmm(data, K, seed=0, **em), max(3, repeats // 3)),
+            "peer": "gmr GMM.from_samples",
+            "peer_s": median_time(peer_fit, 3),
+        }
+    )
+    return rows
+
+
+def _pi2_rows(repeats: int, skill) -> list[dict]:
+    from dataclasses import replace
+
+    rows = []
+    new = tasks.new_problem(skill)
+    original = tasks.original_problem(skill, rng=0)
+    for label, K, n_steps, base, task in (
+        ("", 10, 1000, original, "original-RCM"),
+        ("_10x_steps", 10, 10000, original, "original-RCM"),
+        ("_10x_rollouts", 100, 1000, original, "original-RCM"),
+        ("_new_rcm", 10, 1000, new, "new-RCM"),
+        ("_new_rcm_k40", 40, 1000, new, "new-RCM"),
+    ):
+        problem = base
+        if n_steps != base.dmp.n_steps:
+            dmp = _dmp(30, n_steps)
+            problem = replace(base, dmp=dmp, _cache={})
+        learner = PI2(n_rollouts=K, lam=10.0, noise_decay=1.0, n_reuse=0).bind(problem)
+        omega, goal = problem.split(problem.theta0)
+        rng, a = np.random.default_rng(2), problem.scale
+        what = f"one update of Algorithm 1, K = {K}, {n_steps} steps, 3-D, the {task} cost"
+        ours = median_time(
+            lambda: learner.update(omega, goal, 0.02, 0.0, a, rng, with_mean=False),  # noqa: B023
+            repeats,
+        )
+        rows.append(_row(f"pi2_update{label}", what, ours))
+
+    def learning():
+        tasks.learn(new, rng=0)
+
+    what = "a whole new-RCM run (paper settings: K = 40, 600 updates)"
+    rows.append(_row("pi2_learning", what, median_time(learning, 3, min_time=0.0)))
+    return rows
+
+
+def _robot_rows(repeats: int, skill) -> list[dict]:
+    from ..sim import robot
+    from ..sim.phantom import Phantom
+    from ..sim.robot.model import pybullet as p
+
+    path = tasks.learn(tasks.new_problem(skill), rng=0).trajectory
+    phantom = Phantom()
+    s = robot.RobotSettings()
+    n = max(3, repeats // 5)
+    runs = [robot.run(path, RCM_NEW, phantom=phantom, settings=s) for _ in range(n)]
+    ours = float(np.median([r.wall_time for r in runs]))
+
+    def bare() -> float:
+        """The same scene, start pose and physics steps; no commands, no contact queries."""
+        with robot.bullet() as c:
+            model = robot.load_robot(
+                c, s.name, tool_length=s.tool_length, tool_diameter=s.tool_diameter
+            )
+            scene = robot.build_scene(c, phantom, RCM_NEW, cutaway=False)
+            p.setCollisionFilterPair(model.body, scene["table"], -1, -1, 0, physicsClientId=c)
+            p.setPhysicsEngineParameter(
+                fixedTimeStep=1.0 / (s.rate * s.substeps),
+                numSolverIterations=s.solver_iterations,
+                physicsClientId=c,
+            )
+            model.set_q(runs[0].q_planned[0])  # the arm holds there, the tool above the port
+            start = time.perf_counter()
+            for _ in range(len(path) * s.substeps):
+                p.stepSimulation(physicsClientId=c)
+            return time.perf_counter() - start
+
+    simulated = len(path) / s.rate
+    return [
+        {
+            "name": "robot_execution",
+            "what": f"the learned puncture on the LWR4+, {simulated:.0f} s simulated "
+            f"({len(path)} samples at {s.rate:.0f} Hz, {s.substeps} physics steps each); "
+            "real-time factor = simulated / these",
+            "ours_s": ours,
+            "peer": "PyBullet stepSimulation alone, same scene, start pose and steps",
+            "peer_s": float(np.median([bare() for _ in range(n)])),
+        }
+    ]
+
+
+def _learner_rows(repeats: int, skill) -> list[dict]:
+    """The optimum's solve per task, and each learner's run of 5,000 rollouts on the new RCM."""
+    from dataclasses import replace
+
+    from ..experiments.learners import run_learner
+    from ..learning import optimum
+    from ..pipeline.config import Config
+
+    problems = {
+        "new_rcm": tasks.new_problem(skill),
+        "original_rcm": tasks.original_problem(skill, rng=0),
+    }
+    rows = []
+    n = max(1, repeats // 5)
+    for task, problem in problems.items():
+        what = f"rcmskill.solve_optimum, the {task} task (cvxpy + Clarabel, t* scan)"
+        rows.append(_row(f"optimum_{task}", what, _timed(lambda p=problem: optimum.solve(p), n)))
+    cfg = Config()
+    cfg = replace(cfg, learners=replace(cfg.learners, budget=5000))
+    for name in cfg.learners.names:
+        seeds = iter(range(1000, 1000 + n))  # learner seeds 1000, 1001, ...: one per run
+
+        def run(name=name, seeds=seeds):
+            run_learner(cfg, name, problems["new_rcm"], "new_rcm", next(seeds))
+
+        what = f"{name} on the new-RCM task, 5,000 rollouts"
+        rows.append(_row(f"learner_{name}", what, _timed(run, n)))
+    return rows
+
+
+_FLOOR = """
+import sys, time
+from pathlib import Path
+from rcmskill.pipeline.kernels import NotebookRunner
+folder = Path(sys.argv[1])
+jobs = [(p.stem, p, folder / ("out-" + p.name), {}) for p in sorted(folder.glob("*.ipynb"))]
+NotebookRunner(int(sys.argv[2]), lambda s: None, quiet=True).run(jobs)
+"""
+
+
+#: What the import floor's notebooks run: the libraries the paper notebooks use, nothing else.
+_IMPORTS = (
+    "import numpy, scipy, sklearn, matplotlib.pyplot, pybullet\n"
+    "from rcmskill import experiments\n"
+    "from rcmskill.pipeline import notebook, results"
+)
+
+
+def _floor_notebooks(folder, source: str, stems) -> None:
+    """One notebook per stem whose only cell (the ``parameters`` cell) runs ``source``."""
+    import nbformat
+
+    folder.mkdir()
+    for stem in stems:
+        nb = nbformat.v4.new_notebook()
+        nb.metadata["kernelspec"] = {
+            "name": "python3",
+            "display_name": "Python 3",
+            "language": "python",
+        }
+        cell = nbformat.v4.new_code_cell(source)
+        cell.metadata["tags"] = ["parameters"]
+        nb.cells = [cell]
+        nbformat.write(nb, folder / f"{stem}.ipynb")
+
+
+def _reproduce_rows(jobs: int = 2, repeats: int = 3) -> list[dict]:
+    """The six paper notebooks by the app against two floors run the same way: six empty
+    notebooks, and six that only import the libraries; medians of ``repeats`` runs each."""
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    from ..experiments import NOTEBOOKS
+
+    six = list(NOTEBOOKS)[:6]  # Figs. 2-11
+    times = {"empty": [], "imports": [], "ours": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        _floor_notebooks(tmp / "empty", "x = 1", [NOTEBOOKS[n] for n in six])
+        _floor_notebooks(tmp / "imports", _IMPORTS, [NOTEBOOKS[n] for n in six])
+        for i in range(repeats):
+            for floor in ("empty", "imports"):
+                t0 = time.perf_counter()
+                subprocess.run(
+                    [sys.executable, "-c", _FLOOR, str(tmp / floor), str(jobs)],
+                    check=True,
+                    capture_output=True,
+                )
+                times[floor].append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "rcmskill.reproduce",
+                    f"paths.results={tmp}/r{i}",
+                    "notebooks=[" + ",".join(six) + "]",
+                    f"jobs={jobs}",
+                    "allow_failed_claims=true",
+                ],
+                check=True,
+                capture_output=True,
+                cwd=tmp,
+            )
+            times["ours"].append(time.perf_counter() - t0)
+    ours = float(np.median(times["ours"]))
+    what = (
+        f"python -m rcmskill.reproduce, the six paper notebooks (Figs. 2-11), jobs={jobs}, "
+        f"wall time of the command, median of {repeats}"
+    )
+    return [
+        {
+            "name": "reproduce",
+            "what": what,
+            "ours_s": ours,
+            "peer": "floor: six empty notebooks, the same runner (one process, jobs at a time)",
+            "peer_s": float(np.median(times["empty"])),
+        },
+        {
+            "name": "reproduce_vs_imports",
+            "what": what,
+            "ours_s": ours,
+            "peer": "six notebooks that only import numpy, scipy, scikit-learn, matplotlib, "
+            "pybullet and rcmskill, the same runner",
+            "peer_s": float(np.median(times["imports"])),
+        },
+    ]
+
+
+def run(repeats: int = 15, only: tuple[str, ...] = ()) -> list[dict]:
+    """Measure every row (or the groups ``only``: dmp, gmr, pi2, robot, reproduce)."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        skill = learn_skill(demos.synthesize(seed=0), goal=GOAL, seed=0)
+        groups = {
+            "dmp": lambda: _dmp_rows(repeats),
+            "gmr": lambda: _gmr_rows(repeats),
+            "pi2": lambda: _pi2_rows(repeats, skill),
+            "robot": lambda: _robot_rows(repeats, skill),
+            "learners": lambda: _learner_rows(repeats, skill),
+            "reproduce": _reproduce_rows,
+        }
+        rows = []
+        for name, make in groups.items():
+            if not only or name in only:
+                rows += make()
+        return rows
+
+
+def format_table(rows: list[dict]) -> str:  # noqa: D103
+    """The rows as a text table with the ratio peer / ours."""
+    lines = [f"{'name':<26} {'ours (ms)':>11} {'peer (ms)':>11} {'peer/ours':>10}  what; peer"]
+    for r in rows:
+        peer = "" if r["peer_s"] is None else f"{1e3 * r['peer_s']:11.3f}"
+        ratio = "" if r["peer_s"] is None else f"{r['peer_s'] / r['ours_s']:10.1f}"
+        lines.append(
+            f"{r['name']:<26} {1e3 * r['ours_s']:11.3f} {peer:>11} {ratio:>10}  "
+            f"{r['what']}; {r['peer'] or '-'}"
+        )
+    return "\n".join(lines)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m rcmskill.bench", description=__doc__)
+    parser.add_argument("--json", help="write the rows to this JSON file")
+    parser.add_argument("--repeats", type=int, default=15, help="timings per row (median)")
+    parser.add_argument(
+        "--only", nargs="*", default=(), help="groups: dmp gmr pi2 robot learners reproduce"
+    )
+    args = parser.parse_args(argv)
+    rows = run(args.repeats, tuple(args.only))
+    print(format_table(rows))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=2)
