@@ -181,6 +181,7 @@ def test_the_check_finds_a_contradicting_default(monkeypatch):
     assert any("make_phase(alpha_s=0.5)" in o for o in _offenders(_settings_defaults()))
 
 
+@pytest.mark.slow
 def test_the_library_runs_with_the_papers_defaults_and_no_config(demonstrations):
     """The science needs no config: its classes construct and run with their own defaults."""
     code = (
@@ -299,6 +300,7 @@ def test_help_names_every_group_option_and_section():
     assert set(values) | set(sections) == {f.name for f in dataclasses.fields(Config)}
 
 
+@pytest.mark.slow
 def test_the_readme_tables_come_from_the_results():
     """The README's claims, measurements, benchmark and timings are rendered from results/."""
     proc = subprocess.run(

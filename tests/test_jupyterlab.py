@@ -20,6 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+#: Every test here starts processes (the app, an install, a browser).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK = "03_gmr_regression"
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")

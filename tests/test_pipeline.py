@@ -22,6 +22,9 @@ from PIL import Image
 
 from rcmskill.pipeline.config import NOTEBOOKS, compose
 
+#: Every test here starts processes (the app, an install, a browser).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = [
     "fig02_demonstrations",

@@ -138,6 +138,7 @@ def test_the_assembly_of_per_port_jobs_equals_the_map(small, tmp_path):
     assert got.metrics == want.metrics and got.claims == want.claims
 
 
+@pytest.mark.slow
 def test_a_multirun_of_rcm_port_assembles_into_the_map(small, tmp_path):
     cfg, _, computed, want = small
     ports = ",".join("[" + ",".join(repr(float(v)) for v in p) + "]" for p in computed["ports"])
@@ -284,6 +285,7 @@ def test_a_failed_job_is_a_port_of_the_map_that_is_not_feasible(small, tmp_path)
     assert got["reason"][1] == "job failed: rcm.new=... is refused"
 
 
+@pytest.mark.slow
 def test_the_module_runs_as_a_command(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "rcmskill.assemble_map", str(tmp_path)],

@@ -181,6 +181,7 @@ def test_urdf_with_tool_appends_the_tip_and_resolves_meshes_on_request():
     assert [Path(f).relative_to(folder).as_posix() for f in absolute] == relative
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("verbose", "banner"), [(None, False), ("0", False), ("1", True)])
 def test_importing_the_package_prints_pybullets_banner_only_when_verbose(verbose, banner):
     env = {k: v for k, v in os.environ.items() if k != "RCMSKILL_VERBOSE"}

@@ -108,6 +108,7 @@ def test_a_skill_round_trips_through_json_exactly(skill):
     )
 
 
+@pytest.mark.slow
 def test_a_loaded_skill_runs_without_scikit_learn_or_scipy(skill, tmp_path):
     path = tmp_path / "skill.json"
     path.write_text(json.dumps(skill.to_dict()))

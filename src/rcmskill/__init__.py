@@ -19,7 +19,7 @@ Notation (used by every module):
 - ``h_k``: GMR activations of eq. (9), shape (n, K);
 - ``F``: forcing term of eq. (1), shape (..., n_steps, dim).
 
-The library is layered; imports point down only (``docs/layout.md``, checked by import-linter):
+The library is layered; imports point down only (the README's layout; import-linter checks it):
 
 - the science, usable alone in a few lines and with the paper's defaults:
   :mod:`~rcmskill.core` (DMP, GMM/GMR, eq. 2), :mod:`~rcmskill.demos` (demonstrations),

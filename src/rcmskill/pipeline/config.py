@@ -281,20 +281,42 @@ def register() -> None:
     cs.store(group="hydra/help", name="rcmskill", node=help_node(conf_dir()))
 
 
+def _node(cfg):
+    """An OmegaConf node of a config (or a section); of a notebook's restricted config
+    (:func:`rcmskill.experiments.restrict`), only the sections it was handed."""
+    from omegaconf import OmegaConf
+
+    from ..experiments import Undeclared
+
+    if not dataclasses.is_dataclass(cfg):
+        return cfg
+    hidden = [
+        f.name for f in dataclasses.fields(cfg) if isinstance(getattr(cfg, f.name), Undeclared)
+    ]
+    if not hidden:
+        return OmegaConf.structured(cfg)
+    kept = {
+        f.name: _node(getattr(cfg, f.name))
+        if dataclasses.is_dataclass(getattr(cfg, f.name))
+        else getattr(cfg, f.name)
+        for f in dataclasses.fields(cfg)
+        if f.name not in hidden
+    }
+    return OmegaConf.create(kept)
+
+
 def to_plain(cfg) -> dict:
     """The config as plain dicts, lists and strings (a dataclass or an OmegaConf node)."""
     from omegaconf import OmegaConf
 
-    node = OmegaConf.structured(cfg) if dataclasses.is_dataclass(cfg) else cfg
-    return OmegaConf.to_container(node, resolve=True, enum_to_str=True)
+    return OmegaConf.to_container(_node(cfg), resolve=True, enum_to_str=True)
 
 
 def to_yaml(cfg) -> str:
-    """The config as YAML (keys in the schema's order)."""
+    """The config as YAML (keys in the schema's order; of a restricted config, its sections)."""
     from omegaconf import OmegaConf
 
-    node = OmegaConf.structured(cfg) if dataclasses.is_dataclass(cfg) else cfg
-    return OmegaConf.to_yaml(node)
+    return OmegaConf.to_yaml(_node(cfg))
 
 
 def _typed(node) -> Config:

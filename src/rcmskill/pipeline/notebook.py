@@ -60,25 +60,7 @@ class _Sections:
 
 def show(cfg) -> _Sections:
     """The sections of ``cfg`` a notebook reads (those :func:`setup` kept), as YAML."""
-    import dataclasses
-
-    from omegaconf import OmegaConf
-
-    from ..experiments import Undeclared
-
-    kept = {
-        f.name: getattr(cfg, f.name)
-        for f in dataclasses.fields(cfg)
-        if not isinstance(getattr(cfg, f.name), Undeclared)
-    }
-    plain = {
-        k: config_mod.to_plain(v) if dataclasses.is_dataclass(v) else v for k, v in kept.items()
-    }
-    plain = {
-        k: [str(x) if hasattr(x, "value") else x for x in v] if isinstance(v, list) else v
-        for k, v in plain.items()
-    }
-    return _Sections(OmegaConf.to_yaml(plain))
+    return _Sections(config_mod.to_yaml(cfg))
 
 
 def progress(mode: str, label: str):
