@@ -34,18 +34,18 @@ def small_dmp() -> DMP:
     )
 
 
-def new_rcm_like(control_weight: float = 0.3) -> Problem:
+def new_rcm_like(control_weight: float = 0.3, seed: int = 1, port=PORT) -> Problem:
     """The new-RCM task in small: a broken line through the port, a via point, a goal."""
     dmp = small_dmp()
     cost = Cost(
         (
-            LineDistance(1.0, X0, GOAL, PORT),
+            LineDistance(1.0, X0, GOAL, port),
             Acceleration(10.0, sample_time=1.0),
             TerminalGoal(100.0, GOAL),
-            ViaPoint(100.0, PORT),
+            ViaPoint(100.0, port),
         )
     )
-    theta0 = 0.01 * np.random.default_rng(1).standard_normal(18)
+    theta0 = 0.01 * np.random.default_rng(seed).standard_normal(18)
     return Problem(
         "small_new",
         dmp,
@@ -57,11 +57,11 @@ def new_rcm_like(control_weight: float = 0.3) -> Problem:
         learn_goal=False,
         control_weight=control_weight,
         fix_start=True,
-        rcm=PORT,
+        rcm=port,
     )
 
 
-def original_rcm_like() -> Problem:
+def original_rcm_like(seed: int = 2) -> Problem:
     """The original-RCM task in small: the start-goal line, the goal learned too."""
     dmp = small_dmp()
     cost = Cost(
@@ -71,7 +71,7 @@ def original_rcm_like() -> Problem:
             TerminalGoal(100.0, GOAL),
         )
     )
-    rng = np.random.default_rng(2)
+    rng = np.random.default_rng(seed)
     theta0 = np.concatenate([0.01 * rng.standard_normal(18), GOAL + 0.005 * rng.standard_normal(3)])
     return Problem(
         "small_original",
@@ -138,6 +138,42 @@ def independent_minimum(problem: Problem, steps) -> dict:
         prob.solve(solver=cp.CLARABEL)
         out[t] = prob.value
     return out
+
+
+@pytest.mark.parametrize("window", ["module", "narrow"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_clarabel_program_has_the_cvxpy_formulations_optimum(seed, window, monkeypatch):
+    """The fast program (rotated frame, lines without lambda, data updated in place) against
+    the formulation it replaced, on each task in small: at every passage step either search
+    ends at, the same cost to 1e-6 relative. (The two searches over ``t*`` may end in
+    different local minima of the wavy scan of a 50-step task; at the paper's size they
+    agree, which the benchmark checks.) A narrow lambda window makes most steps lines, so
+    that steps projecting outside their segment must be found and given lambda."""
+    from rcmskill.learning import _optimum_cvxpy
+
+    if window == "narrow":
+        monkeypatch.setattr(optimum, "KEEP_LAMBDA", 1)
+        monkeypatch.setattr(optimum, "WINDOW_SLACK", 1)
+
+    rng = np.random.default_rng(100 + seed)
+    port = PORT + 0.004 * rng.standard_normal(3)
+    problem = original_rcm_like(seed=seed)
+    fast, reference = optimum.solve(problem), _optimum_cvxpy.solve(problem)
+    assert fast.cost == pytest.approx(reference.cost, rel=1e-6)
+    assert fast.solver["rotated"]  # the fast paths were taken, not the base frame
+    np.testing.assert_allclose(fast.path, reference.path, rtol=0, atol=1e-6)
+    problem = new_rcm_like(seed=seed, port=port)
+    ends = {optimum.solve(problem).passage_step, _optimum_cvxpy.solve(problem).passage_step}
+    for t in ends:
+        fast = optimum.solve(problem, passage_step=t)
+        reference = _optimum_cvxpy.solve(problem, passage_step=t)
+        assert fast.cost == pytest.approx(reference.cost, rel=1e-6)
+        assert fast.convex_cost == pytest.approx(reference.convex_cost, rel=1e-6)
+        assert fast.solver["rotated"]
+        np.testing.assert_allclose(fast.path, reference.path, rtol=0, atol=1e-6)
+        lam = fast.solver["lambda_steps"]
+        if window == "narrow":  # lines at most steps, and lambda added where they were wrong
+            assert lam[0] < problem.dmp.n_steps / 4 and lam.max() > lam[0]
 
 
 @pytest.fixture(scope="module")
@@ -315,22 +351,27 @@ def test_bad_input_is_refused_by_name(change, message):
         optimum.solve(original_rcm_like(), passage_step=10)
 
 
-@pytest.mark.parametrize("seed", range(20))
+@pytest.mark.parametrize("seed", range(30))
 def test_the_search_stops_at_a_local_minimum_with_both_neighbours_evaluated(seed):
     rng = np.random.default_rng(seed)
     lo, hi = 0, int(rng.integers(5, 400))
-    if seed % 2:  # unimodal: a kinked bowl anywhere, even at an end
-        t0 = rng.uniform(lo, hi)
-        values = np.abs(np.arange(hi + 1) - t0) ** rng.uniform(0.5, 2.5)
-    else:  # anything: the search still ends at a local minimum
+    kind = ("walk", "convex", "kinked")[seed % 3]
+    t0 = rng.uniform(lo, hi)
+    if kind == "walk":  # anything: the search still ends at a local minimum
         values = rng.standard_normal(hi + 1).cumsum()
+    elif kind == "convex":  # a smooth bowl anywhere, even at an end: parabolic jumps
+        values = np.abs(np.arange(hi + 1) - t0) ** rng.uniform(1.5, 2.5)
+    else:  # a bowl with concave sides: no parabola fits, the search walks
+        values = np.abs(np.arange(hi + 1) - t0) ** rng.uniform(0.5, 1.0)
     start = np.unique(np.round(np.linspace(lo, hi, 7)[1:-1]).astype(int))
-    found = optimum._search(lambda t: float(values[t]), lo, hi, start.tolist())
+    found = optimum._descend(lambda t: float(values[t]), lo, hi, start.tolist(), {})
     best = min(found, key=found.get)
     for t in (best - 1, best + 1):
         if lo <= t <= hi:
             assert t in found and found[t] >= found[best]
     assert all(found[t] == values[t] for t in found)
-    if seed % 2:
+    if kind != "walk":
         assert best == int(np.argmin(values))
-        assert len(found) <= 5 + 2 * np.log2(hi + 2) + 4
+        walk = int(np.abs(start - best).min())  # from the nearest start, one step a solve
+        bound = 2 * np.log2(hi + 2) + 4 if kind == "convex" else walk + 3
+        assert len(found) <= len(start) + bound

@@ -80,6 +80,7 @@ def quick_run(tmp_path_factory):
 # -- the whole quick run --------------------------------------------------------------------
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_the_quick_run_makes_every_figure_array_and_metric(quick_run):
     out, proc = quick_run
     for stem in FIGURES:
@@ -121,6 +122,7 @@ def test_the_quick_run_makes_every_figure_array_and_metric(quick_run):
     assert not list(out.rglob(".cache")) and not (out / ".rcmskill-run").exists()
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_each_task_reaches_its_rcm_and_the_robot_tracks_it(quick_run):
     """The claims the quick profile must meet, within 1 mm (the claims' threshold)."""
     out, _ = quick_run
@@ -134,6 +136,7 @@ def test_each_task_reaches_its_rcm_and_the_robot_tracks_it(quick_run):
         assert all(c["passed"] for c in m[name]["claims"].values()), m[name]["claims"]
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_a_missed_claim_is_recorded_printed_and_sets_the_exit_status(quick_run):
     out, proc = quick_run
     m = json.loads((out / "metrics.json").read_text())
@@ -174,6 +177,7 @@ def test_a_bad_outcome_fails_its_claim_and_the_run(tmp_path):
 # -- the kernel-free runner, reruns ---------------------------------------------------------
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_the_runner_gives_the_notebooks_arrays_and_metrics(quick_run, tmp_path):
     out, _ = quick_run
     proc = app(
@@ -202,6 +206,7 @@ def test_the_runner_gives_the_notebooks_arrays_and_metrics(quick_run, tmp_path):
     ).read_bytes()
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_a_rerun_of_the_same_config_is_byte_identical(quick_run, tmp_path):
     out, _ = quick_run
     again = tmp_path / "results"
@@ -213,6 +218,7 @@ def test_a_rerun_of_the_same_config_is_byte_identical(quick_run, tmp_path):
     assert set(changed) <= VARYING, changed
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_a_partial_rerun_merges_only_into_a_folder_of_the_same_config(quick_run, tmp_path):
     out, _ = quick_run
     results = tmp_path / "results"
@@ -252,6 +258,7 @@ def test_a_partial_rerun_merges_only_into_a_folder_of_the_same_config(quick_run,
     )
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_a_failing_notebook_leaves_the_earlier_results_intact(quick_run, tmp_path):
     out, _ = quick_run
     results = tmp_path / "results"
@@ -318,6 +325,7 @@ def test_help_shows_the_groups_users_choose_and_no_schemas(tmp_path):
 # -- interrupts, sweeps, a quiet terminal ---------------------------------------------------
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_ctrl_c_stops_the_run_cleanly(quick_run, tmp_path):
     out, _ = quick_run
     results = tmp_path / "results"
@@ -386,6 +394,7 @@ def test_a_joblib_sweep_over_two_seeds_gives_each_job_its_results(tmp_path):
     assert sorted(yaml.safe_load((j / "config.yaml").read_text())["seed"] for j in jobs) == [0, 1]
 
 
+@pytest.mark.xdist_group("quick_run")
 def test_the_terminal_shows_progress_not_library_noise(quick_run, tmp_path):
     _, proc = quick_run
     text = proc.stdout + proc.stderr

@@ -35,6 +35,10 @@ def test_the_readme_is_the_front_page():
         assert heading in README
 
 
+#: Folders of the machines the project was made on (spelt so that this file does not hold them).
+MACHINE_PATHS = tuple("/" + name + "/" for name in ("work", "root", "home/runner"))
+
+
 def test_nothing_cites_a_file_outside_the_repository():
     """Every ``*.md`` named in a tracked file is tracked (a reader of a clone has nothing
     else), and no file names a path of the machine it was made on."""
@@ -48,5 +52,5 @@ def test_nothing_cites_a_file_outside_the_repository():
             text = (ROOT / f).read_text(errors="ignore")
             missing += [f"{f}: {c}" for c in re.findall(r"\b([\w-]+\.md)\b", text)
                         if c.lower() not in names]  # fmt: skip
-            assert "/work/" not in text and "/root/" not in text, f
+            assert not any(m in text for m in MACHINE_PATHS), f
     assert not missing, missing

@@ -11,11 +11,11 @@ pi2:
     noise_decay: 0.99
     compare_per_step: false
 learners:
-  seeds: [100, 101, 102]
-  budget: 3000
-  n_checkpoints: 12
-  target_rollouts: 2000
+  seeds: [100, 101]
+  budget: 2000
+  n_checkpoints: 10
+  target_rollouts: 1000
 rcm_map:
-  grid: [3, 3]
-  budget: 1500
+  grid: [2, 2]
+  budget: 1000
   optimum: false

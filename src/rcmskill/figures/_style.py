@@ -15,6 +15,7 @@ __all__ = [
     "save_figure",
     "show_in_notebooks",
     "style",
+    "tight_bbox",
 ]
 
 #: The one style of every figure.
@@ -69,7 +70,26 @@ def _metadata(ext: str, version: str) -> dict:
     return {"Software": version, "Source": version}
 
 
-def save_figure(fig: Figure, path, version: str, ext: str | None = None) -> None:
+def tight_bbox(fig: Figure):
+    """The bounding box (inches) ``savefig(bbox_inches="tight")`` would crop ``fig`` to.
+
+    Computed once, it saves the layout pass of every later save of the same figure
+    (:func:`save_figure`'s ``bbox``): half the time of a PNG and a PDF of one figure.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    with style():
+        dpi = fig.dpi
+        fig.dpi = mpl.rcParams["savefig.dpi"]  # measured as the PNG is drawn
+        try:
+            renderer = FigureCanvasAgg(fig).get_renderer()
+            bbox = fig.get_tightbbox(renderer)
+        finally:
+            fig.dpi = dpi
+        return bbox.padded(mpl.rcParams["savefig.pad_inches"])
+
+
+def save_figure(fig: Figure, path, version: str, ext: str | None = None, bbox=None) -> None:
     """Save ``fig`` in the shared style with the code's ``version`` in its metadata.
 
     Parameters
@@ -81,9 +101,11 @@ def save_figure(fig: Figure, path, version: str, ext: str | None = None) -> None
         the same bytes).
     ext : {"png", "pdf"}, optional
         Default: the suffix of ``path``.
+    bbox : matplotlib.transforms.Bbox, optional
+        :func:`tight_bbox` of ``fig``, when it is saved more than once; default: computed.
     """
     from pathlib import Path
 
     ext = ext or Path(path).suffix.lstrip(".")
     with style():  # the shared style's dpi and tight bounding box
-        fig.savefig(path, format=ext, metadata=_metadata(ext, version))
+        fig.savefig(path, format=ext, metadata=_metadata(ext, version), bbox_inches=bbox or "tight")

@@ -69,6 +69,9 @@ class Exploration:
         self._set(self.cov)
 
     def _set(self, cov: np.ndarray) -> None:
+        if self.structure == "diagonal":  # the variances alone: bounded, no decomposition
+            self._set_variances(np.diagonal(cov))
+            return
         cov = 0.5 * (cov + cov.T)
         if self._mask is not None:
             cov = np.where(self._mask, cov, 0.0)
@@ -79,10 +82,17 @@ class Exploration:
         if self._mask is not None:
             cov = np.where(self._mask, cov, 0.0)
         self.cov = cov
-        self._factor = vec * np.sqrt(lam)  # cov = factor factor^T
+        self._factor, self._std = vec * np.sqrt(lam), None  # cov = factor factor^T
+
+    def _set_variances(self, variances: np.ndarray) -> None:
+        var = np.clip(np.asarray(variances, dtype=float), self.min_std**2, self.max_std**2)
+        self.cov = np.diag(var)
+        self._factor, self._std = None, np.sqrt(var)
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` draws of ``N(0, C)``, shape (n, dim)."""
+        if self._std is not None:
+            return rng.standard_normal((n, self.dim)) * self._std
         return rng.standard_normal((n, self.dim)) @ self._factor.T
 
     def adapt(self, estimate: np.ndarray, learning_rate: float) -> None:
@@ -90,16 +100,30 @@ class Exploration:
 
         Parameters
         ----------
-        estimate : ndarray, shape (dim, dim)
-            ``C_hat``, e.g. ``sum_k P_k z_k z_k^T`` around the old mean.
+        estimate : ndarray, shape (dim, dim), or (dim,) for ``structure="diagonal"``
+            ``C_hat``, e.g. ``sum_k P_k z_k z_k^T`` around the old mean (its diagonal: the
+            variances, all a diagonal covariance keeps).
         learning_rate : float
             ``eta`` in (0, 1].
         """
+        estimate = np.asarray(estimate, dtype=float)
+        if self.structure == "diagonal":
+            if estimate.ndim == 2:
+                estimate = np.diagonal(estimate)
+            var = np.diagonal(self.cov)
+            self._set_variances((1.0 - learning_rate) * var + learning_rate * estimate)
+            return
         self._set((1.0 - learning_rate) * self.cov + learning_rate * estimate)
 
     def decay(self, factor: float) -> None:
         """``C <- factor^2 C`` (``factor`` scales the standard deviations), then the bounds."""
         self._set(factor**2 * self.cov)
+
+    @property
+    def diagonal(self) -> bool:
+        """Whether only variances are kept (then an estimate's diagonal is all :meth:`adapt`
+        needs)."""
+        return self.structure == "diagonal"
 
     @property
     def rms(self) -> float:

@@ -102,13 +102,14 @@ class GaussianLearner(Learner):
             dz = np.concatenate([dz, -dz])
         return dz
 
-    def _explore(self, state, estimate) -> None:
-        """Adapt the covariance to ``estimate()`` (of the whitened coordinates) or decay it."""
-        s = self.settings
+    def _explore(self, state, estimate, variances) -> None:
+        """Adapt the covariance to ``estimate()`` (of the whitened coordinates; with a diagonal
+        structure to ``variances()``, its diagonal alone) or decay it."""
+        s, explore = self.settings, state["explore"]
         if s.covariance == "adapt":
-            state["explore"].adapt(estimate(), s.learning_rate)
+            explore.adapt(variances() if explore.diagonal else estimate(), s.learning_rate)
         else:
-            state["explore"].decay(s.decay)
+            explore.decay(s.decay)
 
     def _mean(self, state) -> np.ndarray:
         return state["space"].theta(state["mean"])

@@ -36,6 +36,8 @@ class Subspace:
         ``B = diag(scales) Q``.
     blocks : list of ndarray of int
         Indices into ``z`` of each DMP dimension's coordinates.
+    columns : list of ndarray of int
+        Indices into ``theta`` of each block's parameters (``B`` is zero outside them).
     dim : int
         ``n_free = n_params - rank(A)``.
     """
@@ -74,6 +76,7 @@ class Subspace:
         self.basis = scales[:, None] * Q
         self._inverse = Q.T / scales  # B^+ = Q^T diag(s)^-1, B^+ B = I
         self.blocks = blocks
+        self.columns = [np.asarray(c) for c in columns]
         self.dim = Q.shape[1]
 
     @classmethod
@@ -110,6 +113,31 @@ class Subspace:
     def covariance(self, sigma: np.ndarray) -> np.ndarray:
         """``B^+ Sigma B^+T``: a covariance of ``theta`` (n_params, n_params) in ``z`` units."""
         return self._inverse @ sigma @ self._inverse.T
+
+    def variances(self, sigma: np.ndarray) -> np.ndarray:
+        """The diagonal of :meth:`covariance`, shape (n_free,)."""
+        return np.einsum("ip,ip->i", self._inverse @ sigma, self._inverse)
+
+    def block_variances(self, sigmas) -> np.ndarray:
+        """The diagonal of :meth:`covariance` from the diagonal blocks of ``Sigma`` alone.
+
+        ``B^+`` is block diagonal (:attr:`blocks` by :attr:`columns`), so the diagonal of
+        ``B^+ Sigma B^+T`` needs only ``Sigma[columns_b][:, columns_b]`` of every block.
+
+        Parameters
+        ----------
+        sigmas : sequence of ndarray, shape (len(columns_b), len(columns_b))
+            Those blocks, in the order of :attr:`columns`.
+
+        Returns
+        -------
+        ndarray, shape (n_free,)
+        """
+        out = np.empty(self.dim)
+        for z, c, sigma in zip(self.blocks, self.columns, sigmas, strict=True):
+            inv = self._inverse[np.ix_(z, c)]
+            out[z] = np.einsum("ip,ip->i", inv @ sigma, inv)
+        return out
 
 
 def _null_space(rows: np.ndarray) -> np.ndarray:

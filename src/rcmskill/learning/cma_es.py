@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cma
 import numpy as np
 
 from ..core._settings import between, integer, positive, setting
@@ -110,6 +109,8 @@ class CMAES(Learner):
             "tolstagnation": np.inf,
             "tolflatfitness": np.inf,
         }
+        import cma  # 0.8 s of imports (scipy.stats), paid by the runs that use it
+
         es = cma.CMAEvolutionStrategy(np.zeros(space.dim), float(s.sigma0), opts)
         default_rate = es.sp.c1 + es.sp.cmu  # the package's, for this dimension and popsize
         if s.covariance_rate > default_rate:

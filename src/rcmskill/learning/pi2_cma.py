@@ -35,8 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core._settings import positive, setting
+from ..core.dmp import _flush_subnormals
 from ._gaussian import GaussianLearner, GaussianSettings
-from .pi2 import cost_to_go, probabilities, time_average
+from .pi2 import cost_to_go, probabilities
 
 __all__ = ["PI2CMA", "PI2CMASettings"]
 
@@ -77,6 +78,14 @@ class _Steps:
         last column is the goal's (all at ``i = 0``).
     column : ndarray of int, shape (n_params,)
         The column of ``u`` of every parameter.
+    update : ndarray, shape (n_basis, n_steps)
+        Eq. (14)'s time average of the projected update, as one matrix (that of
+        :meth:`rcmskill.learning.pi2.PI2.bind`): ``delta omega_d = y_d @ update.T``.
+    pairs : ndarray, shape (n_steps, n_pairs)
+        ``u_{ij} u_{il}`` of every pair of columns ``j <= l`` that overlap in time, so that
+        ``G_k = U^T diag(P_k) U`` is one product for all rollouts, ``P @ pairs``.
+    pair_of : ndarray of int, shape (n_params, n_params)
+        The pair of every two parameters (``n_pairs``: a pair that does not overlap, zero).
     """
 
     def __init__(self, problem) -> None:
@@ -101,6 +110,12 @@ class _Steps:
         self.column = column
         self.half_r_a2 = 0.5 * problem.control_weight * problem.scale**2  # (dim,)
         self.c2 = dmp.centers**2
+        self.update = _flush_subnormals((W * h * self.r_inv).T / W.sum(axis=0)[:, None])
+        j, k = np.nonzero(np.triu((self.u != 0).T.astype(float) @ (self.u != 0)))
+        self.pairs = np.ascontiguousarray(self.u[:, j] * self.u[:, k])
+        pair = np.full((b + 1, b + 1), len(j))
+        pair[j, k] = pair[k, j] = np.arange(len(j))
+        self.pair_of = pair[np.ix_(column, column)]
 
 
 class PI2CMA(GaussianLearner):
@@ -128,8 +143,12 @@ class PI2CMA(GaussianLearner):
         P = probabilities(S, self.settings.lam)
         step = self._mean_step(problem, steps, eps, he, P)
         state["mean"] = state["mean"] + state["space"].coordinates(step)
-        space = state["space"]
-        self._explore(state, lambda: space.covariance(self._covariance(steps, eps, P)))
+        space, half = state["space"], self.settings.mirrored
+        self._explore(
+            state,
+            lambda: space.covariance(self._covariance(steps, eps, P, half)),
+            lambda: space.block_variances(self._covariance(steps, eps, P, half, space.columns)),
+        )
         return float(J0)
 
     @staticmethod
@@ -158,16 +177,31 @@ class PI2CMA(GaussianLearner):
         Returns the parameter change, shape (n_params,), before the start is held.
         """
         y = np.einsum("kt,kdt->dt", P, he) / steps.q  # (dim, N)
-        delta = steps.basis_t.T[:, None, :] * steps.r_inv * y.T[:, :, None]  # (N, dim, B)
-        d_omega = time_average(delta, steps.activations)
+        d_omega = y @ steps.update.T  # the time average of eq. (14) of R^-1 h_i y_i
         _, eps_goal = problem.split(eps)
         d_goal = P[:, 0] @ eps_goal if problem.learn_goal else None
         return problem.join(d_omega, d_goal)
 
     @staticmethod
-    def _covariance(steps: _Steps, eps: np.ndarray, P: np.ndarray) -> np.ndarray:
-        """``sum_i D_i (sum_k P_{i,k} eps_k eps_k^T) D_i``: shape (n_params, n_params)."""
-        # G_k = U^T diag(P_k) U over the basis functions (and the goal), one product per rollout
-        G = np.matmul(steps.u.T[None] * P[:, None, :], steps.u)  # (K, B + 1, B + 1)
-        c = steps.column
-        return np.einsum("kp,kq,kpq->pq", eps, eps, G[:, c[:, None], c[None, :]])
+    def _covariance(
+        steps: _Steps, eps: np.ndarray, P: np.ndarray, mirrored: bool = False, blocks=None
+    ):
+        """``sum_i D_i (sum_k P_{i,k} eps_k eps_k^T) D_i``: shape (n_params, n_params); or, for
+        ``blocks`` (a list of index arrays), the list of its diagonal blocks
+        ``Sigma[c][:, c]`` (all a diagonal exploration needs).
+
+        With mirrored samples (``eps_{k + K/2} = -eps_k``) the two of a pair share
+        ``eps_k eps_k^T``, so their weights are added first: half the products.
+        """
+        # G_k = U^T diag(P_k) U over the pairs of basis functions (and the goal) that overlap
+        if mirrored:
+            half = len(eps) // 2
+            P, eps = P[:half] + P[half:], eps[:half]
+        g = P @ steps.pairs  # (K, n_pairs)
+        g = np.concatenate([g, np.zeros((len(g), 1))], axis=1)  # the pair that does not overlap
+        if blocks is None:
+            return np.einsum("kp,kq,kpq->pq", eps, eps, g[:, steps.pair_of])
+        return [
+            np.einsum("kp,kq,kpq->pq", eps[:, c], eps[:, c], g[:, steps.pair_of[np.ix_(c, c)]])
+            for c in blocks
+        ]

@@ -85,5 +85,5 @@ class PIBB(GaussianLearner):
         J = state["problem"].costs(theta, rollout)
         P = pibb_weights(J[1:], self.settings.h)
         state["mean"] = state["mean"] + P @ dz
-        self._explore(state, lambda: (dz * P[:, None]).T @ dz)
+        self._explore(state, lambda: (dz * P[:, None]).T @ dz, lambda: P @ (dz * dz))
         return float(J[0])

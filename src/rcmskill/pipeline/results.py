@@ -210,12 +210,13 @@ def save(results_dir: str | os.PathLike, outcome, *, config=None) -> dict[str, l
             raise ValueError(f"animation {stem}: {e}") from None
     version = code_version()
     written: dict[str, list[str]] = {"figures": [], "data": [], "metrics": [], "config": []}
-    from ..figures import save_figure
+    from ..figures._style import save_figure, tight_bbox
 
     for stem, fig in (outcome.figures or {}).items():
+        bbox = tight_bbox(fig)  # one layout pass for both files
         for ext in ("png", "pdf"):
             path = root / "figures" / f"{stem}.{ext}"
-            atomic_write(path, lambda tmp, f=fig, e=ext: save_figure(f, tmp, version, e))
+            atomic_write(path, lambda tmp, f=fig, e=ext, b=bbox: save_figure(f, tmp, version, e, b))
             written["figures"].append(str(path))
     for stem, (frames, fps) in animations.items():
         path = root / "figures" / f"{stem}.gif"

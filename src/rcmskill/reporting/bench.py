@@ -1,11 +1,12 @@
 """Benchmark: medians of repeated runs, ours against the peers measured in the same run.
 
-Run ``python -m rcmskill.bench [--json PATH] [--repeats N]``. It prints a table
-and optionally writes a JSON list of rows
-``{"name", "what", "ours_s", "peer", "peer_s"}`` (``peer`` and ``peer_s`` are
-null where there is no peer). BLAS runs single-threaded for every
-measurement, ours and the peers', so that the numbers do not depend on what
-the other core is doing. This is a script, not a test: it asserts nothing.
+Run ``python -m rcmskill.bench [--json PATH] [--repeats N] [--only GROUP ...]``. It prints a
+table and optionally writes a JSON list of rows
+``{"name", "what", "ours_s", "peer", "peer_s", "target", "met"}`` (``peer`` and ``peer_s``
+are null where there is no peer; ``target`` is the speed target of the row, if it has one, and
+``met`` whether this run met it). BLAS runs single-threaded for every measurement, ours and the
+peers', so that the numbers do not depend on what the other core is doing. This is a script,
+not a test: it asserts nothing, and a missed target is printed as MISSED.
 """
 
 from __future__ import annotations
@@ -33,9 +34,32 @@ def _dmp(n_basis: int = 30, n_steps: int = 1000) -> DMP:
     return DMP(n_basis, n_steps)
 
 
-def _row(name: str, what: str, ours_s: float, peer: str | None = None, peer_s=None) -> dict:
-    """A row of the table: ours in seconds, and the peer measured in the same run (if any)."""
-    return {"name": name, "what": what, "ours_s": float(ours_s), "peer": peer, "peer_s": peer_s}
+def _row(
+    name: str,
+    what: str,
+    ours_s: float,
+    peer: str | None = None,
+    peer_s=None,
+    *,
+    max_s: float | None = None,
+    max_ratio: float | None = None,
+) -> dict:
+    """A row of the table: ours in seconds, the peer measured in the same run (if any), and the
+    row's target, at most ``max_s`` seconds or at most ``max_ratio`` times the peer."""
+    row = {
+        "name": name,
+        "what": what,
+        "ours_s": float(ours_s),
+        "peer": peer,
+        "peer_s": None if peer_s is None else float(peer_s),
+        "target": None,
+        "met": None,
+    }
+    if max_s is not None:
+        row["target"], row["met"] = f"<= {max_s:g} s", bool(ours_s <= max_s)
+    elif max_ratio is not None:
+        row["target"], row["met"] = f"<= {max_ratio:g} x peer", bool(ours_s <= max_ratio * peer_s)
+    return row
 
 
 def _timed(fn: Callable[[], object], n: int) -> float:
@@ -229,30 +253,78 @@ def _robot_rows(repeats: int, skill) -> list[dict]:
     ]
 
 
+#: The optimum's targets (s), per task.
+OPTIMUM_TARGETS = {"new_rcm": 1.0, "original_rcm": 0.2}
+
+
+def _optimum_rows(repeats: int) -> list[dict]:
+    """The optimum of each task against the cvxpy formulation it replaced, on the skills of
+    seeds 0, 1 and 2: medians of the times, and how far the two optima are apart."""
+    from ..learning import _optimum_cvxpy, optimum
+
+    n = max(1, repeats // 5)
+    skills = [learn_skill(demos.synthesize(seed=s), goal=GOAL, seed=s) for s in (0, 1, 2)]
+    rows = []
+    for task, target in OPTIMUM_TARGETS.items():
+        ours, peer, agree = [], [], []
+        for seed, skill in enumerate(skills):
+            problem = (
+                tasks.new_problem(skill)
+                if task == "new_rcm"
+                else tasks.original_problem(skill, rng=0)
+            )
+            found = {}
+
+            def fast(p=problem, found=found):
+                found["fast"] = optimum.solve(p)
+
+            def reference(p=problem, found=found):
+                found["reference"] = _optimum_cvxpy.solve(p)
+
+            if seed == 0:  # the times: seed 0's task, median of n
+                ours.append(_timed(fast, n))
+                peer.append(_timed(reference, n))
+            else:
+                fast(), reference()
+            a, b = found["fast"], found["reference"]
+            agree.append((abs(a.cost - b.cost) / abs(b.cost), a.passage_step == b.passage_step))
+        worst = max(d for d, _ in agree)
+        same_step = all(same for _, same in agree)
+        what = (
+            f"rcmskill.solve_optimum, the {task} task (Clarabel's API); against the cvxpy "
+            f"formulation on the skills of seeds 0-2: |J - J_ref| / J_ref <= {worst:.1e}, "
+            f"the same passage step: {'yes' if same_step else 'NO'}"
+        )
+        rows.append(
+            _row(
+                f"optimum_{task}",
+                what,
+                ours[0],
+                "the cvxpy formulation it replaced (learning._optimum_cvxpy), same problem",
+                peer[0],
+                max_s=target,
+            )
+        )
+    return rows
+
+
 def _learner_rows(repeats: int, skill) -> list[dict]:
-    """The optimum's solve per task, and each learner's run of 5,000 rollouts on the new RCM."""
+    """Each learner's run of 5,000 rollouts on the new-RCM task."""
     from dataclasses import replace
 
     from ..experiments.learners import run_learner
-    from ..learning import optimum
     from ..pipeline.config import Config
 
-    problems = {
-        "new_rcm": tasks.new_problem(skill),
-        "original_rcm": tasks.original_problem(skill, rng=0),
-    }
+    problem = tasks.new_problem(skill)
     rows = []
     n = max(1, repeats // 5)
-    for task, problem in problems.items():
-        what = f"rcmskill.solve_optimum, the {task} task (cvxpy + Clarabel, t* scan)"
-        rows.append(_row(f"optimum_{task}", what, _timed(lambda p=problem: optimum.solve(p), n)))
     cfg = Config()
     cfg = replace(cfg, learners=replace(cfg.learners, budget=5000))
     for name in cfg.learners.names:
         seeds = iter(range(1000, 1000 + n))  # learner seeds 1000, 1001, ...: one per run
 
         def run(name=name, seeds=seeds):
-            run_learner(cfg, name, problems["new_rcm"], "new_rcm", next(seeds))
+            run_learner(cfg, name, problem, "new_rcm", next(seeds))
 
         what = f"{name} on the new-RCM task, 5,000 rollouts"
         rows.append(_row(f"learner_{name}", what, _timed(run, n)))
@@ -295,6 +367,18 @@ def _floor_notebooks(folder, source: str, stems) -> None:
         nbformat.write(nb, folder / f"{stem}.ipynb")
 
 
+def _app(*args: str, cwd) -> None:
+    import subprocess
+    import sys
+
+    subprocess.run(
+        [sys.executable, "-m", "rcmskill.reproduce", *args, "allow_failed_claims=true"],
+        check=True,
+        capture_output=True,
+        cwd=cwd,
+    )
+
+
 def _reproduce_rows(jobs: int = 2, repeats: int = 3) -> list[dict]:
     """The six paper notebooks by the app against two floors run the same way: six empty
     notebooks, and six that only import the libraries; medians of ``repeats`` runs each."""
@@ -321,20 +405,8 @@ def _reproduce_rows(jobs: int = 2, repeats: int = 3) -> list[dict]:
                 )
                 times[floor].append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "rcmskill.reproduce",
-                    f"paths.results={tmp}/r{i}",
-                    "notebooks=[" + ",".join(six) + "]",
-                    f"jobs={jobs}",
-                    "allow_failed_claims=true",
-                ],
-                check=True,
-                capture_output=True,
-                cwd=tmp,
-            )
+            notebooks = "notebooks=[" + ",".join(six) + "]"
+            _app(f"paths.results={tmp}/r{i}", notebooks, f"jobs={jobs}", cwd=tmp)
             times["ours"].append(time.perf_counter() - t0)
     ours = float(np.median(times["ours"]))
     what = (
@@ -342,26 +414,99 @@ def _reproduce_rows(jobs: int = 2, repeats: int = 3) -> list[dict]:
         f"wall time of the command, median of {repeats}"
     )
     return [
-        {
-            "name": "reproduce",
-            "what": what,
-            "ours_s": ours,
-            "peer": "floor: six empty notebooks, the same runner (one process, jobs at a time)",
-            "peer_s": float(np.median(times["empty"])),
-        },
-        {
-            "name": "reproduce_vs_imports",
-            "what": what,
-            "ours_s": ours,
-            "peer": "six notebooks that only import numpy, scipy, scikit-learn, matplotlib, "
+        _row(
+            "reproduce",
+            what,
+            ours,
+            "floor: six empty notebooks, the same runner (one process, jobs at a time)",
+            float(np.median(times["empty"])),
+        ),
+        _row(
+            "reproduce_vs_imports",
+            what,
+            ours,
+            "six notebooks that only import numpy, scipy, scikit-learn, matplotlib, "
             "pybullet and rcmskill, the same runner",
-            "peer_s": float(np.median(times["imports"])),
-        },
+            float(np.median(times["imports"])),
+            max_ratio=1.3,
+        ),
     ]
 
 
+#: The whole reproduction's targets (s): the command, and the notebooks that set its length.
+REPRODUCE_ALL_TARGETS = {"all": 120.0, "learners": 60.0, "rcm_map": 60.0}
+
+
+def _reproduce_all_rows(jobs: int = 2, repeats: int = 1) -> list[dict]:
+    """``python -m rcmskill.reproduce`` as a user runs it (eight notebooks, the paper profile),
+    and each notebook's wall time within it (``provenance.json``); medians of ``repeats``."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    from ..experiments import NOTEBOOKS
+
+    total, per = [], {name: [] for name in NOTEBOOKS}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats):
+            t0 = time.perf_counter()
+            _app(f"paths.results={tmp}/r{i}", f"jobs={jobs}", cwd=tmp)
+            total.append(time.perf_counter() - t0)
+            prov = json.loads((Path(tmp) / f"r{i}" / "provenance.json").read_text())
+            for name, entry in prov["notebooks"].items():
+                per[name].append(entry["wall_s"])
+    what = (
+        f"python -m rcmskill.reproduce, all eight notebooks, paper profile, jobs={jobs} on "
+        f"this machine's cores, wall time of the command, median of {repeats}"
+    )
+    target = REPRODUCE_ALL_TARGETS["all"]
+    rows = [_row("reproduce_all", what, float(np.median(total)), max_s=target)]
+    for name, values in per.items():
+        rows.append(
+            _row(
+                f"reproduce_all_{name}",
+                f"notebook {NOTEBOOKS[name]}'s wall time within reproduce_all (sharing the "
+                "cores with the notebook beside it)",
+                float(np.median(values)),
+                max_s=REPRODUCE_ALL_TARGETS.get(name),
+            )
+        )
+    return rows
+
+
+#: The test suite's targets (s): the everyday loop and the whole suite.
+TEST_TARGETS = {"not slow": 60.0, "all": 180.0}
+
+
+def _test_rows() -> list[dict]:
+    """The README's test command and the everyday loop, timed once each (from a checkout)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[3]
+    if not (root / "tests").is_dir() or not (root / "pyproject.toml").exists():
+        print("bench: no tests/ beside the package (not a checkout): the tests group is skipped")
+        return []
+    rows = []
+    for label, marker in (("tests_fast", ["-m", "not slow"]), ("tests_all", [])):
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *marker],
+            cwd=root,
+            capture_output=True,
+            text=True,
+        )
+        took = time.perf_counter() - t0
+        tail = proc.stdout.strip().splitlines()[-1] if proc.stdout.strip() else ""
+        what = f"python -m pytest {' '.join(marker)}".strip() + f" (exit {proc.returncode}: {tail})"
+        rows.append(_row(label, what, took, max_s=TEST_TARGETS["not slow" if marker else "all"]))
+    return rows
+
+
 def run(repeats: int = 15, only: tuple[str, ...] = ()) -> list[dict]:
-    """Measure every row (or the groups ``only``: dmp, gmr, pi2, robot, reproduce)."""
+    """Measure every row (or the groups ``only``: dmp, gmr, pi2, robot, optimum, learners,
+    reproduce, reproduce_all, tests)."""
     with threadpool_limits(limits=1, user_api="blas"):
         skill = learn_skill(demos.synthesize(seed=0), goal=GOAL, seed=0)
         groups = {
@@ -369,24 +514,36 @@ def run(repeats: int = 15, only: tuple[str, ...] = ()) -> list[dict]:
             "gmr": lambda: _gmr_rows(repeats),
             "pi2": lambda: _pi2_rows(repeats, skill),
             "robot": lambda: _robot_rows(repeats, skill),
+            "optimum": lambda: _optimum_rows(repeats),
             "learners": lambda: _learner_rows(repeats, skill),
             "reproduce": _reproduce_rows,
+            "reproduce_all": lambda: _reproduce_all_rows(repeats=max(1, repeats // 5)),
+            "tests": _test_rows,
         }
+        unknown = set(only) - set(groups)
+        if unknown:
+            raise ValueError(f"unknown groups {sorted(unknown)}; known: {', '.join(groups)}")
         rows = []
         for name, make in groups.items():
             if not only or name in only:
                 rows += make()
-        return rows
+        return [{"target": None, "met": None, **r} for r in rows]
 
 
 def format_table(rows: list[dict]) -> str:  # noqa: D103
     """The rows as a text table with the ratio peer / ours."""
-    lines = [f"{'name':<26} {'ours (ms)':>11} {'peer (ms)':>11} {'peer/ours':>10}  what; peer"]
+    lines = [
+        f"{'name':<30} {'ours (ms)':>11} {'peer (ms)':>11} {'peer/ours':>10} {'target':>16}  "
+        "what; peer"
+    ]
     for r in rows:
         peer = "" if r["peer_s"] is None else f"{1e3 * r['peer_s']:11.3f}"
-        ratio = "" if r["peer_s"] is None else f"{r['peer_s'] / r['ours_s']:10.1f}"
+        ratio = "" if r["peer_s"] is None else f"{r['peer_s'] / r['ours_s']:10.2f}"
+        target = ""
+        if r.get("target"):
+            target = f"{r['target']} {'met' if r['met'] else 'MISSED'}"
         lines.append(
-            f"{r['name']:<26} {1e3 * r['ours_s']:11.3f} {peer:>11} {ratio:>10}  "
+            f"{r['name']:<30} {1e3 * r['ours_s']:11.3f} {peer:>11} {ratio:>10} {target:>16}  "
             f"{r['what']}; {r['peer'] or '-'}"
         )
     return "\n".join(lines)
@@ -397,7 +554,10 @@ def main(argv=None) -> None:
     parser.add_argument("--json", help="write the rows to this JSON file")
     parser.add_argument("--repeats", type=int, default=15, help="timings per row (median)")
     parser.add_argument(
-        "--only", nargs="*", default=(), help="groups: dmp gmr pi2 robot learners reproduce"
+        "--only",
+        nargs="*",
+        default=(),
+        help="groups: dmp gmr pi2 robot optimum learners reproduce reproduce_all tests",
     )
     args = parser.parse_args(argv)
     rows = run(args.repeats, tuple(args.only))

@@ -108,16 +108,19 @@ def blocks(results: Path, measured: list[tuple[str, str, str]] = ()) -> dict[str
     out["measured"] = "\n".join(lines)
     bench = results / "bench.json"
     lines = [
-        "| row | what | ours (ms) | peer | peer (ms) | peer / ours |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| row | what | ours (ms) | peer | peer (ms) | peer / ours | target |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     if bench.exists():
         for r in json.loads(bench.read_text()):
             peer = "" if r["peer_s"] is None else f"{1e3 * r['peer_s']:.4g}"
             ratio = "" if r["peer_s"] is None else f"{r['peer_s'] / r['ours_s']:.3g}"
+            target = ""
+            if r.get("target"):
+                target = f"{r['target']}: " + ("met" if r["met"] else "**MISSED**")
             lines.append(
                 f"| `{r['name']}` | {r['what']} | {1e3 * r['ours_s']:.4g} | "
-                f"{r['peer'] or '-'} | {peer} | {ratio} |"
+                f"{r['peer'] or '-'} | {peer} | {ratio} | {target} |"
             )
     out["bench"] = "\n".join(lines)
     timings = (
