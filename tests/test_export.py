@@ -34,7 +34,7 @@ def exported(tmp_path_factory):
     new = experiments.learn_new_rcm(cfg, learned, cache)
     opt = {"cost": 1.0, "path": new.trajectory}  # the yardstick is not what is tested here
     results.save(folder, pi2_new_rcm.outcome(cfg, learned, new, None, opt))
-    return cfg, write_skill(folder, cfg), {"original_rcm": run, "new_rcm": new}
+    return cfg, write_skill(folder, cfg, cache), {"original_rcm": run, "new_rcm": new}
 
 
 def test_the_skill_file_is_documented_and_versioned(exported):
@@ -70,6 +70,28 @@ def test_an_independent_implementation_reproduces_them_to_a_nanometre(exported):
         assert np.abs(X - run.trajectory).max() < 1e-9, name
     with pytest.raises(ValueError, match="schema"):
         export.rollout({**doc, "schema": "other/9"})
+
+
+def test_a_run_without_the_skill_notebooks_exports_the_skill_and_its_tasks(exported, tmp_path):
+    """Only what the run's cache holds (a run of ``robot_run`` alone): the skill is the same
+    as the full run's, the new-RCM task is read from the cache; nothing at all: the skill."""
+    import shutil
+
+    cfg, full, runs = exported
+    folder = tmp_path / "robot_only"
+    shutil.copytree(full.parents[1] / ".cache", folder / ".cache")
+    path = write_skill(folder, cfg, folder / ".cache")
+    doc, whole = json.loads(path.read_text()), json.loads(full.read_text())
+    assert set(doc["tasks"]) == {"new_rcm"}
+    for key in ("omega", "start", "goal", "forcing_gmm", "basis", "dmp"):
+        assert doc[key] == whole[key], key
+    dmp, doc = export.load_skill(path)
+    task = doc["tasks"]["new_rcm"]
+    X = dmp.rollout(task["omega"], task["goal"], doc["start"], scale=doc["forcing_scale"]).X[0]
+    np.testing.assert_array_equal(X, runs["new_rcm"].trajectory)
+    bare = write_skill(tmp_path / "bare", cfg)  # no cache, no arrays: the skill is learned
+    assert json.loads(bare.read_text())["omega"] == whole["omega"]
+    assert json.loads(bare.read_text())["tasks"] == {}
 
 
 def test_the_exported_robot_reproduces_the_executed_tip(tmp_path):

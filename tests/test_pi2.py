@@ -241,9 +241,15 @@ def test_classic_via_point_task(via_task):
         )
         assert np.linalg.norm(run.trajectory[300] - VIA) < 0.01
         assert run.cost[-1] < 0.01 * run.cost[0]
-        # the control run, the same schedule and draws weighed uniformly, does not learn
+        # the control run, the same schedule and draws weighed uniformly, does not learn (and
+        # runs unguarded: its mean wanders, which the guard would keep rolling back)
         control = learner(noise_decay=0.95, uniform=True).run(
-            via_task, budget=1000, noise=0.5, goal_noise=0.0, rng=np.random.default_rng(seed)
+            via_task,
+            budget=1000,
+            noise=0.5,
+            goal_noise=0.0,
+            rng=np.random.default_rng(seed),
+            guard=False,
         )
         np.testing.assert_allclose(control.spread, run.spread, rtol=1e-9)
         assert np.linalg.norm(control.trajectory[300] - VIA) > 0.1

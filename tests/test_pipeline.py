@@ -8,10 +8,8 @@ import json
 import os
 import re
 import shutil
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import nbformat
@@ -158,14 +156,16 @@ def test_a_bad_outcome_fails_its_claim_and_the_run(tmp_path):
     assert "MISSED pi2_new_rcm: claim 'passage' failed: rcm_passage_mm" in proc.stderr
     m = json.loads((tmp_path / "a" / "metrics.json").read_text())["pi2_new_rcm"]
     assert m["rcm_passage_mm"] > 1.0 and not m["claims"]["passage"]["passed"]
-    # allow_failed_claims: still printed, exit 0 (on a cheaper miss: EM stopped after 2 steps)
+    # allow_failed_claims: still printed, exit 0 (on a cheaper miss: EM stopped after 2 steps,
+    # by the kernel-free runner, whose claims and exit status are the same code's)
     allowed = app(
         tmp_path,
+        "gmm_basis",
         "profile=quick",
-        "notebooks=[gmm_basis]",
         "gmm.max_iter=2",
         "paths.results=b",
         "allow_failed_claims=true",
+        module="rcmskill.run",
         check=False,
     )
     assert allowed.returncode == 0, allowed.stderr
@@ -325,47 +325,6 @@ def test_help_shows_the_groups_users_choose_and_no_schemas(tmp_path):
 # -- interrupts, sweeps, a quiet terminal ---------------------------------------------------
 
 
-@pytest.mark.xdist_group("quick_run")
-def test_ctrl_c_stops_the_run_cleanly(quick_run, tmp_path):
-    out, _ = quick_run
-    results = tmp_path / "results"
-    shutil.copytree(out, results)
-    before = digest(results)
-    env = {**os.environ, "RCMSKILL_MULTIRUN": str(tmp_path / "multirun")}
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "rcmskill.reproduce",
-            "profile=quick",
-            "seed=0",
-            "jobs=1",
-            "paths.results=results",
-        ],
-        cwd=tmp_path,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    for line in proc.stdout:  # wait until the first notebook is done and the rest queued
-        if "done in" in line:
-            break
-    t0 = time.perf_counter()
-    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in the terminal sends
-    stdout, stderr = proc.communicate(timeout=60)
-    assert time.perf_counter() - t0 < 20
-    assert proc.returncode == 130 and "interrupted" in stderr
-    assert "Traceback" not in stderr and len(stderr.strip().splitlines()) == 1, stderr
-    assert digest(results) == before and not list(tmp_path.glob(".results.*"))
-    left = subprocess.run(
-        ["pgrep", "-f", "ipykernel_launcher.*" + str(tmp_path)], capture_output=True
-    )
-    assert left.returncode == 1  # no kernel of this run is left
-    assert "done in" not in stdout  # no queued notebook ran after the signal
-
-
 def test_a_failing_job_of_a_sweep_leaves_the_others_complete(tmp_path):
     proc = app(tmp_path, "-m", "jobs=1,0", "profile=quick", "notebooks=[gmm_basis]", check=False)
     assert proc.returncode == 1
@@ -409,3 +368,18 @@ def test_the_terminal_shows_progress_not_library_noise(quick_run, tmp_path):
         check=False,
     )
     assert "pybullet build time" in verbose.stdout + verbose.stderr
+
+
+def test_a_run_of_one_notebook_exports_the_skill_it_learned(tmp_path):
+    """``export/skill.json`` from every run, whichever notebooks it runs: here the new-RCM
+    notebook alone, and its task is in the export, read back exactly."""
+    from rcmskill.core.export import load_skill
+
+    args = ["profile=quick", "notebooks=[pi2_new_rcm]", "pi2.new.compare_per_step=false"]
+    app(tmp_path, *args, "paths.results=one", "allow_failed_claims=true")
+    dmp, doc = load_skill(tmp_path / "one" / "export" / "skill.json")
+    assert set(doc["tasks"]) == {"new_rcm"}
+    task = doc["tasks"]["new_rcm"]
+    X = dmp.rollout(task["omega"], task["goal"], doc["start"], scale=doc["forcing_scale"]).X[0]
+    with np.load(tmp_path / "one" / "data" / "pi2_new_rcm.npz") as z:
+        np.testing.assert_array_equal(X, z["final_trajectory"])

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -163,3 +167,48 @@ def test_a_committed_stage_gets_the_usual_folder_permissions(tmp_path):
     os.umask(umask)
     assert stat.S_IMODE(final.stat().st_mode) == 0o777 & ~umask
     assert json.loads((final / "metrics.json").read_text()) == {"one": {"m": 1, "claims": {}}}
+
+
+def test_a_ctrl_c_inside_an_uninterrupted_block_comes_after_it():
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with results.uninterrupted():
+            os.kill(os.getpid(), signal.SIGINT)  # delivered at once to the main thread
+            time.sleep(0.05)
+            done.append("the block ran to its end")
+    assert done == ["the block ran to its end"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+
+
+def test_a_commit_interrupted_half_way_still_swaps_the_whole_folder(tmp_path, monkeypatch):
+    final = tmp_path / "results"
+    final.mkdir()
+    (final / "old.txt").write_text("old")
+    work = results.stage(final, copy=False)
+    (work / "new.txt").write_text("new")
+    rename = os.rename
+
+    def interrupted_rename(src, dst):  # Ctrl-C between the two renames of the swap
+        rename(src, dst)
+        if Path(dst).name.startswith(".results.old-"):
+            os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(results.os, "rename", interrupted_rename)
+    with pytest.raises(KeyboardInterrupt):
+        results.commit(work, final)
+    assert (final / "new.txt").read_text() == "new" and not (final / "old.txt").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]  # nothing half-swapped
+
+
+def test_a_stage_interrupted_while_copying_leaves_no_partial_copy(tmp_path, monkeypatch):
+    final = tmp_path / "results"
+    final.mkdir()
+    (final / "a.txt").write_text("a")
+
+    def interrupted_copy(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(results.shutil, "copytree", interrupted_copy)
+    with pytest.raises(KeyboardInterrupt):
+        results.stage(final)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]

@@ -54,7 +54,9 @@ def original(cfg, skill, goal):
         skill, start=skill.start, goal=goal, task=task, costs=cfg.pi2, rng=np.random.default_rng(0)
     )
     run = tasks.learn(problem, rng=np.random.default_rng(1))
-    control = tasks.learn(problem, learner=PI2(task, uniform=True), rng=np.random.default_rng(1))
+    control = tasks.learn(
+        problem, learner=PI2(task, uniform=True), rng=np.random.default_rng(1), guard=False
+    )
     return problem, run, control
 
 

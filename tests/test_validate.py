@@ -49,7 +49,12 @@ def test_the_paper_profile_passes_unchanged():
         ),
         ("pi2.original.n_reuse=10", r"pi2.original: PI2 setting n_reuse=10 is invalid"),
         ("pi2.new.snapshots=[]", r"pi2.new.snapshots=\[\] is invalid: it must be a non-empty list"),
-        ("dmp.k_p=5.0", r"dmp: DMP: explicit Euler is unstable"),
+        ("dmp.k_p=5.0", r"dmp: explicit Euler is unstable"),
+        ("dmp.alpha_s=1e12", r"dmp: alpha_s=1000000000000.0 is too large .* underflows"),
+        ("demos.rate=1e12", r"demos.rate=1000000000000.0 is invalid: it must be .*10000"),
+        ("demos.start_radius=1e3", r"demos.start_radius=1000.0 is invalid"),
+        ("demos.kind=file", r"demos.kind='file' does not choose the demos: .*=synthetic\|file"),
+        ("learner.name=-1", r"learner.name='-1' does not choose the learner"),
         (
             "dmp.n_basis=2000",
             r"dmp.n_basis=2000 is invalid: it must be at most the demonstrations'",
@@ -166,3 +171,39 @@ def test_demonstrations_in_the_wrong_units_are_caught(tmp_path):
         check(compose(["demos=file", f"demos.path={tmp_path}"]))  # millimetres read as metres
     ok = check(compose(["demos=file", f"demos.path={tmp_path}", "demos.units=mm"]))
     assert ok.demos.units == "mm"
+
+
+#: Values every key is tried with: negative, zero, huge, not a number, the wrong type.
+PROBES = ("-1", "0", "1e12", "nan", "abc")
+
+
+def _leaves(d: dict, prefix: str = ""):
+    for k, v in d.items():
+        if isinstance(v, dict):
+            yield from _leaves(v, f"{prefix}{k}.")
+        else:
+            yield f"{prefix}{k}"
+
+
+@pytest.mark.parametrize("value", PROBES)
+def test_every_key_refused_names_itself(value):
+    """Every key of the config, with each probe: refused naming the key, or a value the run
+    takes (a refusal that names another key, or none, is what a user cannot act on). The
+    probes are merged into the composed paper profile as a command line's would be (Hydra's
+    own composition, 0.2 s each, is tested above)."""
+    from omegaconf import OmegaConf
+
+    from rcmskill.pipeline.config import to_plain
+
+    base = compose([])
+    node = OmegaConf.structured(base)
+    keys = [k for k in _leaves(to_plain(base)) if k not in ("profile",)]
+    unnamed = []
+    for key in keys:
+        try:
+            merged = OmegaConf.merge(node, OmegaConf.from_dotlist([f"{key}={value}"]))
+            check(OmegaConf.to_object(merged))
+        except Exception as e:  # noqa: BLE001 - any refusal must name the key
+            if key.split(".")[-1] not in str(e):
+                unnamed.append(f"{key}={value}: {type(e).__name__}: {str(e)[:120]}")
+    assert not unnamed, "\n".join(unnamed)

@@ -1,8 +1,6 @@
-"""``python -m rcmskill.compare A B``: see :mod:`rcmskill.reporting.compare`."""
-
-import sys
-
-from .reporting.compare import main
+"""``python -m rcmskill.compare``: see :mod:`rcmskill.reporting.compare`."""
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ._cli import command
+
+    command("rcmskill.compare", "rcmskill.reporting.compare")

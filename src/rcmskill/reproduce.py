@@ -16,9 +16,17 @@ Examples::
 
 from __future__ import annotations
 
-from .pipeline.app import entry
+__all__ = ["main"]
 
-__all__ = ["entry"]
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the Hydra app on ``argv`` (default: the command line)."""
+    from .pipeline.app import entry
+
+    entry("rcmskill.reproduce", "notebooks", argv)
+
 
 if __name__ == "__main__":
-    entry("rcmskill.reproduce", "notebooks")
+    from ._cli import command
+
+    command("rcmskill.reproduce", "rcmskill.reproduce")

@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import sys
 
-from .experiments import EXPERIMENTS as NOTEBOOKS
-from .pipeline.app import entry
-
 __all__ = ["main"]
 
 
 def main(argv: list[str] | None = None) -> None:
     """Parse ``NAME[,NAME...]`` off the front of the arguments, then run the Hydra app."""
+    from .experiments import EXPERIMENTS as NOTEBOOKS
+    from .pipeline.app import entry
+
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0].startswith("-") or "=" in args[0]:
         if any(a in ("--help", "-h", "--hydra-help") for a in args):
@@ -38,4 +38,6 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from ._cli import command
+
+    command("rcmskill.run", "rcmskill.run")

@@ -1,8 +1,6 @@
 """``python -m rcmskill.summarize``: see :mod:`rcmskill.reporting.summarize`."""
 
-import sys
-
-from .reporting.summarize import main
-
 if __name__ == "__main__":
-    sys.exit(main())
+    from ._cli import command
+
+    command("rcmskill.summarize", "rcmskill.reporting.summarize")

@@ -251,6 +251,13 @@ class DMP:
         self.centers = np.exp(-self.alpha_s * t_c)
         #: Variances sigma_i in phase, shape (n_basis,).
         self.widths = (width * spacing * self.alpha_s * self.centers) ** 2
+        if not (np.all(self.widths > 0) and np.all(np.isfinite(self.widths))):
+            raise ValueError(
+                f"DMP: alpha_s={self.alpha_s!r} is too large for {self.n_steps} steps of "
+                f"dt={dt}: the phase exp(-alpha_s t) underflows to 0 before the movement ends "
+                f"(the last centre is {self.centers[-1]:.3g}), and the basis functions vanish; "
+                f"keep alpha_s * dt * n_steps below about 700"
+            )
         #: Basis h(s_t), shape (n_steps, n_basis).
         self.basis = self.basis_at(self.phase)
         # Eq. (1) is linear in (X_0, V_0, K_p g, omega a): precompute the Euler responses

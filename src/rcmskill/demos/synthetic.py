@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core._settings import Rule, integer, nonnegative, point, positive, setting
+from ..core._settings import Rule, between, integer, nonnegative, point, setting
 from ..core.paper import GOAL, N_STEPS, P_RCM
 from .recording import normalise
 
@@ -44,34 +44,36 @@ class SyntheticDemos:
     start_above_rcm : list of 3 float
         Centre of the starts relative to the incision, m.
     start_radius : float
-        Radius of the ball the starts are drawn in, m.
+        Radius of the ball the starts are drawn in, m (at most 0.1: a hand's reach above the
+        incision).
     duration_range : [float, float]
         Each movement's duration is uniform in this interval, s.
     passage_range : [float, float]
         The incision's passage as a fraction of the movement, uniform in this interval.
     tremor_amplitude : float
-        Peak tremor per axis, m (three sinusoids per axis in ``tremor_band``).
+        Peak tremor per axis, m (three sinusoids per axis in ``tremor_band``; at most 0.01).
     tremor_band : [float, float]
         Frequencies of the tremor, Hz.
     noise_std : float
-        White sensor noise, m.
+        White sensor noise, m (at most 0.01).
     hold : [float, float]
         Seconds the tool is held still before and after the movement.
     balanced : bool
         Centre the starts on their ball's centre.
     rate : float
-        Recording rate, Hz.
+        Recording rate, Hz (1 to 10,000: the raw recordings hold ``rate`` times their
+        duration samples each).
     """
 
     n_demos: int = setting(7, rule=integer(1, 1000))
     n_samples: int = setting(N_STEPS, rule=integer(3, 1_000_000))
     start_above_rcm: list[float] = setting(factory=lambda: [0.0, 0.0, 0.15], rule=point())
-    start_radius: float = setting(0.05, rule=nonnegative)
+    start_radius: float = setting(0.05, rule=between(0.0, 0.1))
     duration_range: list[float] = setting(factory=lambda: [0.9, 1.3], rule=_interval(0.0, 60.0))
     passage_range: list[float] = setting(factory=lambda: [0.5, 0.65], rule=_interval(0.0, 1.0))
-    tremor_amplitude: float = setting(1.5e-4, rule=nonnegative)
+    tremor_amplitude: float = setting(1.5e-4, rule=between(0.0, 0.01))
     tremor_band: list[float] = setting(factory=lambda: [8.0, 12.0], rule=_interval(0.0))
-    noise_std: float = setting(3e-5, rule=nonnegative)
+    noise_std: float = setting(3e-5, rule=between(0.0, 0.01))
     hold: list[float] = setting(
         factory=lambda: [0.2, 0.3],
         rule=Rule(
@@ -79,7 +81,7 @@ class SyntheticDemos:
         ),
     )
     balanced: bool = True
-    rate: float = setting(1000.0, rule=positive)
+    rate: float = setting(1000.0, rule=between(1.0, 10_000.0))
 
 
 def _check_interval(name: str, r: tuple[float, float], lo: float, hi: float) -> None:

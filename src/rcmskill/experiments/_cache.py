@@ -37,6 +37,18 @@ class Cache:
     def __init__(self, folder: str | os.PathLike | None):
         self.folder = None if folder is None else Path(folder)
 
+    def peek(self, kind: str, digest: str, load):
+        """The entry ``kind``-``digest`` if this run computed it, else None (nothing computed)."""
+        if self.folder is None:
+            return None
+        path = self.folder / f"{kind}-{digest}"
+        with open(self.folder / f"{kind}-{digest}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                return load(path) if path.exists() else None
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
     def get(self, kind: str, digest: str, compute: Callable[[], object], dump, load):
         """The entry ``kind``-``digest``: read it, or compute and write it.
 

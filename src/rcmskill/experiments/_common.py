@@ -288,8 +288,16 @@ def learn_new_rcm(cfg, learned: Learned, cache: str | Path | None = None) -> Lea
     def compute():
         return learn_task(cfg, new_rcm_problem(cfg, learned), seeds(cfg.seed)["new"])
 
-    digest = key(_skill_key(cfg), asdict(cfg.pi2), asdict(cfg.learner), cfg.rcm.new, cfg.start)
-    return Cache(cache).get("new_rcm", digest, compute, _dump_result, _load_result)
+    return Cache(cache).get("new_rcm", _new_rcm_key(cfg), compute, _dump_result, _load_result)
+
+
+def _new_rcm_key(cfg) -> str:
+    return key(_skill_key(cfg), asdict(cfg.pi2), asdict(cfg.learner), cfg.rcm.new, cfg.start)
+
+
+def learned_new_rcm(cfg, cache: str | Path | None) -> LearningResult | None:
+    """The new-RCM run (:func:`learn_new_rcm`) if this run's cache holds it, else None."""
+    return Cache(cache).peek("new_rcm", _new_rcm_key(cfg), _load_result)
 
 
 def passage(paths: np.ndarray, point, goal, prefix: str = "") -> dict[str, float]:

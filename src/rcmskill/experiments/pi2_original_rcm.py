@@ -51,14 +51,18 @@ def learn_original(cfg, learned: Learned, *, control: bool = False) -> LearningR
 
     One generator (``seeds(seed)["original"]``) draws the disturbance and then every
     exploration. With ``control`` the same task (the same disturbance) is run with the same
-    exploration schedule and uniform rollout weights, from its own generator: no learning.
+    exploration schedule and uniform rollout weights, from its own generator, and without the
+    learners' guard (which keeps the best mean: a form of learning): no learning.
     """
     rng = seeds(cfg.seed)["original"]
     problem = original_rcm_problem(cfg, learned, rng)
     if not control:
         return learn_task(cfg, problem, rng)
     return learn(
-        problem, learner=PI2(cfg.pi2.original, uniform=True), rng=seeds(cfg.seed)["control"]
+        problem,
+        learner=PI2(cfg.pi2.original, uniform=True),
+        rng=seeds(cfg.seed)["control"],
+        guard=False,
     )
 
 

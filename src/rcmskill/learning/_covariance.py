@@ -89,6 +89,17 @@ class Exploration:
         self.cov = np.diag(var)
         self._factor, self._std = None, np.sqrt(var)
 
+    def snapshot(self) -> tuple:
+        """The covariance as it is (for :meth:`restore`)."""
+        copy = lambda a: None if a is None else a.copy()  # noqa: E731
+        return self.cov.copy(), copy(self._factor), copy(self._std)
+
+    def restore(self, snapshot: tuple) -> None:
+        """Back to a :meth:`snapshot`."""
+        cov, factor, std = snapshot
+        copy = lambda a: None if a is None else a.copy()  # noqa: E731
+        self.cov, self._factor, self._std = cov.copy(), copy(factor), copy(std)
+
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` draws of ``N(0, C)``, shape (n, dim)."""
         if self._std is not None:

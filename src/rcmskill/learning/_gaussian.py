@@ -114,5 +114,13 @@ class GaussianLearner(Learner):
     def _mean(self, state) -> np.ndarray:
         return state["space"].theta(state["mean"])
 
+    def _snapshot(self, state) -> tuple:
+        return state["mean"].copy(), state["explore"].snapshot()
+
+    def _restore(self, state, snapshot) -> None:
+        mean, explore = snapshot
+        state["mean"] = mean.copy()
+        state["explore"].restore(explore)
+
     def _extras(self, state) -> dict:
         return {"covariance": state["explore"].cov, "basis": state["space"].basis}

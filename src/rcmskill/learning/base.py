@@ -10,11 +10,39 @@ is written once here, and a learner supplies three steps,
   exploration;
 - ``_ask``: the parameters of one update's batch, row 0 the current mean, then ``K`` exploration
   samples;
-- ``_tell``: the update from the batch's rollouts; returns the mean's cost ``J``.
+- ``_tell``: the update from the batch's rollouts; returns the mean's cost ``J`` and the
+  exploration rollouts' costs.
 
 The learning curve is therefore the same quantity for every learner: the cost of the noise-free
 mean before each update against the exploration rollouts used before it (the mean's own rollout
 is a measurement and is not counted).
+
+The guard
+---------
+A learner that runs long can break down numerically: CMA-ES's covariance reaches a condition
+number where its own arithmetic fails, a mean becomes non-finite, an update lands far above
+what the learner had. The loop watches every update, at no extra rollout (the mean's cost comes
+with each batch), and keeps the best mean so far with the state it was explored from:
+
+- the **noise of one update** is ``max_k |J_k - J|`` over its exploration rollouts ``J_k``
+  around the mean's ``J``: the most one exploration step changed the cost by (an update moves
+  the mean by a weighted average of those steps). The median was tried first: the paper's PI2
+  rose above it on the original-RCM task (Fig. 6's run, 2 updates of 1,000), PI2-CMA and
+  CMA-ES within 10,000 rollouts on both tasks; above this one only PI2-CMA does, on the
+  original-RCM task, where its unguarded mean drifts up by some 2 % after its best;
+- a mean that is not finite (checked after every update), or whose cost is not finite or
+  **rises** above the best so far by more than
+  :data:`RISE` noises of one update at the best, is **rolled back**: the learner returns to the
+  best mean and the exploration it had there (its batch is spent, and the curve shows the best
+  mean for that update); after :data:`MAX_ROLLBACKS` roll-backs in a row without a new best the
+  run **stops** early (``extras["stopped"]``);
+- a learner's own **breakdown** signals (:meth:`Learner._breakdown`: pycma's ``tolconditioncov``
+  and the like) **restart** it in place (:meth:`Learner._restart`), keeping its mean;
+- the final mean is the last one unless it rose the same way, when it is the best.
+
+So the reported curve never rises above its best mean so far by more than one update's noise
+(``extras["update_noise"]`` per update; ``extras["guard"]`` lists what the guard did). A run in
+which the guard never acts is the unguarded run, draw for draw.
 """
 
 from __future__ import annotations
@@ -29,7 +57,21 @@ import numpy as np
 from ..core._settings import check, integer, nonnegative
 from .result import LearningResult, Recorder
 
-__all__ = ["Learner", "check_run", "generator"]
+__all__ = ["MAX_ROLLBACKS", "RISE", "Learner", "check_run", "generator", "update_noise"]
+
+#: A mean whose cost rises above the best so far by more than this many noises of one update
+#: (at the best) is rolled back.
+RISE = 1.0
+#: Roll-backs in a row without a new best mean, after which a run stops.
+MAX_ROLLBACKS = 20
+
+
+def update_noise(mean_cost: float, costs: np.ndarray) -> float:
+    """The noise of one update: ``max_k |J_k - J|`` (inf where a cost is not finite)."""
+    costs = np.asarray(costs, dtype=float)
+    if not (np.isfinite(mean_cost) and np.all(np.isfinite(costs))) or len(costs) == 0:
+        return np.inf
+    return float(np.max(np.abs(costs - mean_cost)))
 
 
 def check_run(problem, budget: int, per_update: int, noise: float, goal_noise: float, rng) -> int:
@@ -114,6 +156,7 @@ class Learner(abc.ABC):
         rng: np.random.Generator | int = 0,
         snapshots=(),
         callback: Callable[[int, int, float], None] | None = None,
+        guard: bool = True,
     ) -> LearningResult:
         """Learn ``problem`` from its ``theta0`` with at most ``budget`` exploration rollouts.
 
@@ -135,6 +178,9 @@ class Learner(abc.ABC):
         callback : callable, optional
             ``callback(update, n_updates, mean_cost)`` after every update; an exception it
             raises stops the run (a newer request cancelling an older one).
+        guard : bool
+            Watch for breakdowns and roll back or restart (module docstring); False runs the
+            learner unguarded (to see what the guard prevents).
 
         Returns
         -------
@@ -147,15 +193,63 @@ class Learner(abc.ABC):
         n_updates = check_run(problem, budget, self.batch, noise, goal_noise, rng)
         state = self._start(problem, float(noise), float(goal_noise), rng)
         record = Recorder(problem, n_updates, snapshots)
+        best = None  # (J, noise of its update, the state it was explored from, path, theta)
+        noises, events, rollbacks, stopped = [], [], 0, None
         for u in range(n_updates):
             scale = self._scale(state, u)
+            before = self._snapshot(state) if guard else None
             theta = self._ask(state, u, rng)
             rollout = problem.rollout(theta)
-            mean_cost = self._tell(state, theta, rollout)
-            record.update(mean_cost, rollout.X[0], rollout.X[1:], float(noise) * scale)
+            mean_cost, costs = self._tell(state, theta, rollout)
+            noises.append(update_noise(mean_cost, costs))
+            spent = record.used + len(theta) - 1
+            if guard and best is not None and not mean_cost <= best[0] + RISE * best[1]:
+                # the mean this update started from is worse than the best by more than the
+                # noise: back to the best and its exploration; this batch is spent
+                why = "nonfinite" if not np.isfinite(mean_cost) else "rise"
+                self._restore(state, best[2])
+                rollbacks += 1
+                events.append({"update": u, "rollouts": spent, "event": why, "action": "rollback"})
+                record.update(best[0], best[3], rollout.X[1:], float(noise) * scale)
+                noises[-1] = best[1]
+                if rollbacks > MAX_ROLLBACKS:
+                    stopped = {"update": u, "rollouts": spent, "reason": f"{why} x {rollbacks}"}
+                    break
+            else:
+                if guard and np.isfinite(mean_cost) and (best is None or mean_cost < best[0]):
+                    best = (float(mean_cost), noises[-1], before, rollout.X[0].copy(), theta[0])
+                    rollbacks = 0
+                record.update(mean_cost, rollout.X[0], rollout.X[1:], float(noise) * scale)
+                signals = self._breakdown(state) if guard else []
+                if guard and best is not None and not np.all(np.isfinite(self._mean(state))):
+                    # a non-finite proposal: back to the best before it is ever rolled out
+                    self._restore(state, best[2])
+                    rollbacks += 1
+                    events.append(
+                        {"update": u, "rollouts": spent, "event": "nonfinite",
+                         "action": "rollback"}
+                    )  # fmt: skip
+                elif signals:
+                    self._restart(state, signals)
+                    events.append(
+                        {"update": u, "rollouts": spent, "event": "+".join(signals),
+                         "action": "restart"}
+                    )  # fmt: skip
             if callback is not None:
-                callback(u + 1, n_updates, mean_cost)
-        return record.result(self._mean(state), self._extras(state))
+                callback(u + 1, n_updates, float(record.cost[-1]))
+        final = self._mean(state)
+        if guard and best is not None:
+            final_cost = float(problem.costs(final[None], problem.rollout(final[None]))[0])
+            if not final_cost <= best[0] + RISE * best[1]:
+                events.append(
+                    {"update": len(record.cost), "rollouts": record.used,
+                     "event": "nonfinite" if not np.isfinite(final_cost) else "rise",
+                     "action": "final mean: the best"}
+                )  # fmt: skip
+                final = np.array(best[4])
+        extras = self._extras(state)
+        extras.update(update_noise=np.asarray(noises), guard=events, stopped=stopped)
+        return record.result(final, extras)
 
     # -- what a learner supplies ----------------------------------------------------------
     @abc.abstractmethod
@@ -167,8 +261,9 @@ class Learner(abc.ABC):
         """The batch's parameters, shape (1 + K, n_params): row 0 the mean."""
 
     @abc.abstractmethod
-    def _tell(self, state, theta: np.ndarray, rollout) -> float:
-        """Update ``state`` from the batch's rollouts; return the mean's cost ``J``."""
+    def _tell(self, state, theta: np.ndarray, rollout) -> tuple[float, np.ndarray]:
+        """Update ``state`` from the batch's rollouts; return the mean's cost ``J`` and the
+        exploration rollouts' costs ``J_k`` (K,) (for the noise of the update)."""
 
     @abc.abstractmethod
     def _scale(self, state, update: int) -> float:
@@ -181,3 +276,19 @@ class Learner(abc.ABC):
     def _extras(self, state) -> dict:
         """Learner-specific records of a finished run."""
         return {}
+
+    # -- what the guard needs ---------------------------------------------------------------
+    @abc.abstractmethod
+    def _snapshot(self, state) -> Any:
+        """What :meth:`_restore` needs to go back to this mean and its exploration."""
+
+    @abc.abstractmethod
+    def _restore(self, state, snapshot) -> None:
+        """Go back to a :meth:`_snapshot` (the next ``_ask`` explores around its mean)."""
+
+    def _breakdown(self, state) -> list[str]:
+        """Signals of a numerical breakdown of the learner's own state (none by default)."""
+        return []
+
+    def _restart(self, state, signals: list[str]) -> None:  # noqa: B027 - only CMA-ES restarts
+        """Restart after :meth:`_breakdown` signalled, keeping the mean."""

@@ -7,7 +7,18 @@ parameter by its initial exploration ``s`` (:meth:`~rcmskill.learning.problem.Pr
 ``sigma`` metres. Unscaled, the parameters differ in sensitivity by orders of magnitude (the late
 basis functions, of small ``c_j``, barely move the path) and CMA-ES spends its budget learning that.
 The initial step size ``sigma0`` is in units of that exploration (1: the same first exploration as
-PI2's), and CMA-ES's mean ``es.mean`` is the learner's mean.
+PI2's). The learner's mean is the distribution's mean, ``es.gp.pheno(es.mean)``: ``es.mean`` is
+pycma's genotype, which its ``alleviate_conditioning`` (at a condition number of 1e12, some
+40,000 rollouts into a run here) maps linearly; read as the mean, it made long runs look as if
+they diverged.
+
+Restarts. The guard of :class:`~rcmskill.learning.base.Learner` restarts CMA-ES in place when
+pycma's own numerical criteria fire (:data:`NUMERICAL`: ``tolconditioncov`` and the like), and
+rolls it back to its best mean. Either starts a new ``cma`` instance whose coordinates ``y`` are
+whitened by the distribution restarted from, ``z = c + L y`` (``c`` its mean, ``L`` the square
+root of its covariance), at ``y = 0`` with step 1 and ``C = I``: its first distribution is the
+one restarted from, and its covariance is as well conditioned as at a start. Until the first
+restart ``c = 0`` and ``L = I``, and the run is pycma's own.
 
 Random numbers come from the run's generator through the ``randn`` option; with it the ``seed``
 option would be ignored, and it is set to NaN so that ``cma`` leaves the global
@@ -24,7 +35,10 @@ from ..core._settings import between, integer, positive, setting
 from ._subspace import Subspace
 from .base import Learner
 
-__all__ = ["CMAES", "CMAESSettings"]
+__all__ = ["CMAES", "CMAESSettings", "NUMERICAL"]
+
+#: pycma's termination criteria that signal a numerical breakdown (a restart), not convergence.
+NUMERICAL = ("tolconditioncov", "noeffectaxis", "noeffectcoord", "tolupsigma")
 
 
 @dataclass
@@ -89,7 +103,17 @@ class CMAES(Learner):
             raise ValueError(
                 f"CMA-ES needs at least 2 free parameters, the problem has {space.dim}"
             )
-        state = {"problem": problem, "space": space, "rng": rng}
+        state = {"problem": problem, "space": space, "rng": rng, "c": None, "L": None}
+        state["es"], state["CMA_on"] = self._new_es(state, float(s.sigma0))
+        state["restarts"] = 0
+        return state
+
+    def _new_es(self, state, sigma0: float):
+        """A ``cma`` instance at ``y = 0`` with step ``sigma0`` and the learning rates raised
+        to ``covariance_rate``; and the multiplier ``CMA_on``."""
+        import cma  # 0.8 s of imports (scipy.stats), paid by the runs that use it
+
+        s, dim = self.settings, state["space"].dim
         diagonal = True if s.diagonal < 0 else int(s.diagonal)
         opts = {
             "popsize": int(s.popsize),
@@ -109,34 +133,103 @@ class CMAES(Learner):
             "tolstagnation": np.inf,
             "tolflatfitness": np.inf,
         }
-        import cma  # 0.8 s of imports (scipy.stats), paid by the runs that use it
-
-        es = cma.CMAEvolutionStrategy(np.zeros(space.dim), float(s.sigma0), opts)
+        es = cma.CMAEvolutionStrategy(np.zeros(dim), sigma0, opts)
         default_rate = es.sp.c1 + es.sp.cmu  # the package's, for this dimension and popsize
         if s.covariance_rate > default_rate:
             opts["CMA_on"] = s.covariance_rate / default_rate
-            es = cma.CMAEvolutionStrategy(np.zeros(space.dim), float(s.sigma0), opts)
-        state.update(es=es, CMA_on=float(opts.get("CMA_on", 1.0)))
-        return state
+            es = cma.CMAEvolutionStrategy(np.zeros(dim), sigma0, opts)
+        return es, float(opts.get("CMA_on", 1.0))
+
+    @staticmethod
+    def _z(state, y: np.ndarray) -> np.ndarray:
+        """``z = c + L y`` (rows of ``y``), or ``y`` itself before the first restart."""
+        if state["L"] is None:
+            return y
+        return state["c"] + y @ state["L"].T
+
+    @staticmethod
+    def _factor(state) -> np.ndarray:
+        """The square root ``A`` of the search distribution's covariance in ``z`` (dim, dim):
+        ``L T sigma diag(sigma_vec) B diag(D)`` (``T`` the genotype-phenotype map)."""
+        es = state["es"]
+        n = es.N
+        sv = np.asarray(es.sigma_vec.scaling, dtype=float) * np.ones(n)
+        B = np.asarray(es.sm.B) if np.ndim(es.sm.B) == 2 else np.eye(n)
+        A = (sv[:, None] * B) * np.asarray(es.sm.D, dtype=float) * es.sigma
+        if not es.gp.isidentity:
+            A = es.gp._tf_matrix @ A
+        return A if state["L"] is None else state["L"] @ A
+
+    @staticmethod
+    def _plain(state) -> bool:
+        """No restart and no change of pycma's coordinates yet: its own numbers hold."""
+        es = state["es"]
+        return state["L"] is None and es.gp.isidentity and np.all(es.sigma_vec.scaling == 1)
 
     def _scale(self, state, update: int) -> float:
         es = state["es"]
-        return es.sigma * np.sqrt(np.mean(es.sm.variances))
+        if self._plain(state):
+            return es.sigma * np.sqrt(np.mean(es.sm.variances))
+        A = self._factor(state)  # RMS standard deviation of the distribution in z
+        return float(np.sqrt(np.sum(A * A) / len(A)))
 
     def _ask(self, state, update: int, rng) -> np.ndarray:
         state["rng"] = rng
         es = state["es"]
-        z = np.asarray(es.ask())
-        state["z"] = z
-        return state["space"].theta(np.vstack([es.mean, z]))  # row 0: the mean
+        y = np.asarray(es.ask())
+        state["y"] = y
+        mean = self._z(state, es.gp.pheno(es.mean)[None])[0]
+        return state["space"].theta(np.vstack([mean, self._z(state, y)]))  # row 0: the mean
 
-    def _tell(self, state, theta, rollout) -> float:
+    def _tell(self, state, theta, rollout) -> tuple[float, np.ndarray]:
         J = state["problem"].costs(theta, rollout)
-        state["es"].tell(list(state["z"]), J[1:].tolist())
-        return float(J[0])
+        state["es"].tell(list(state["y"]), J[1:].tolist())
+        return float(J[0]), J[1:]
 
     def _mean(self, state) -> np.ndarray:
-        return state["space"].theta(state["es"].mean)
+        es = state["es"]
+        return state["space"].theta(self._z(state, es.gp.pheno(es.mean)[None])[0])
 
     def _extras(self, state) -> dict:
-        return {"sigma": float(state["es"].sigma), "CMA_on": state["CMA_on"]}
+        return {
+            "sigma": float(state["es"].sigma),
+            "CMA_on": state["CMA_on"],
+            "restarts": state["restarts"],
+        }
+
+    # -- the guard ------------------------------------------------------------------------
+    def _snapshot(self, state) -> tuple:
+        """The distribution's mean and what its square root is made of (copies: pycma
+        updates them in place)."""
+        es = state["es"]
+        mean = self._z(state, es.gp.pheno(es.mean)[None])[0].copy()
+        parts = (
+            float(es.sigma),
+            np.array(es.sigma_vec.scaling, dtype=float) * np.ones(es.N),
+            np.array(es.sm.B) if np.ndim(es.sm.B) == 2 else np.eye(es.N),
+            np.array(es.sm.D, dtype=float),
+            None if es.gp.isidentity else np.array(es.gp._tf_matrix),
+            state["L"],
+        )
+        return mean, parts
+
+    def _restore(self, state, snapshot) -> None:
+        mean, (sigma, sv, B, D, T, L) = snapshot
+        A = (sv[:, None] * B) * D * sigma
+        if T is not None:
+            A = T @ A
+        self._whitened(state, mean, A if L is None else L @ A)
+
+    def _breakdown(self, state) -> list[str]:
+        return [k for k in state["es"].stop() if k in NUMERICAL]
+
+    def _restart(self, state, signals: list[str]) -> None:
+        es = state["es"]
+        es.sm.update_now(-1)  # B and D of the current C
+        self._whitened(state, self._z(state, es.gp.pheno(es.mean)[None])[0], self._factor(state))
+
+    def _whitened(self, state, mean: np.ndarray, factor: np.ndarray) -> None:
+        """A new instance in ``z = mean + factor y``: the same distribution, ``C = I``."""
+        state["c"], state["L"] = np.array(mean), np.array(factor)
+        state["es"], _ = self._new_es(state, 1.0)
+        state["restarts"] += 1

@@ -486,7 +486,7 @@ class PI2(Learner):
         state.update(eps=eps, eps_goal=eps_goal, eps_all=eps_all)
         return self.problem.join(omega + eps_all, goal + eps_goal_all)
 
-    def _tell(self, state, theta, rollout) -> float:
+    def _tell(self, state, theta, rollout) -> tuple[float, np.ndarray]:
         step = self._move(
             state["omega"],
             state["goal"],
@@ -498,7 +498,14 @@ class PI2(Learner):
             1,
         )
         state.update(omega=step.omega, goal=step.goal, reuse=step.reuse)
-        return float(step.cost_to_go[0, 0])
+        return float(step.cost_to_go[0, 0]), step.cost_to_go[1:, 0]
 
     def _mean(self, state) -> np.ndarray:
         return self.problem.join(state["omega"], state["goal"])
+
+    def _snapshot(self, state) -> tuple:
+        return state["omega"].copy(), state["goal"].copy(), state["reuse"]
+
+    def _restore(self, state, snapshot) -> None:
+        omega, goal, reuse = snapshot
+        state.update(omega=omega.copy(), goal=goal.copy(), reuse=reuse)

@@ -134,7 +134,7 @@ class PI2CMA(GaussianLearner):
         state["eps"] = eps
         return np.vstack([space.theta(mean), space.theta(mean) + eps])  # row 0: the mean
 
-    def _tell(self, state, theta, rollout) -> float:
+    def _tell(self, state, theta, rollout) -> tuple[float, np.ndarray]:
         problem, steps, eps = state["problem"], state["steps"], state["eps"]
         r = problem.cost(rollout)
         J0 = r[0].sum() + problem.control_cost(theta[:1])[0]
@@ -149,7 +149,7 @@ class PI2CMA(GaussianLearner):
             lambda: space.covariance(self._covariance(steps, eps, P, half)),
             lambda: space.block_variances(self._covariance(steps, eps, P, half, space.columns)),
         )
-        return float(J0)
+        return float(J0), S[:, 0]  # each rollout's cost-to-go from the start
 
     @staticmethod
     def _h_eps(problem, steps: _Steps, eps: np.ndarray) -> np.ndarray:

@@ -80,10 +80,10 @@ class PIBB(GaussianLearner):
         state["dz"] = dz
         return state["space"].theta(np.vstack([mean, mean + dz]))  # row 0: the mean
 
-    def _tell(self, state, theta, rollout) -> float:
+    def _tell(self, state, theta, rollout) -> tuple[float, np.ndarray]:
         dz = state["dz"]
         J = state["problem"].costs(theta, rollout)
         P = pibb_weights(J[1:], self.settings.h)
         state["mean"] = state["mean"] + P @ dz
         self._explore(state, lambda: (dz * P[:, None]).T @ dz, lambda: P @ (dz * dz))
-        return float(J[0])
+        return float(J[0]), J[1:]

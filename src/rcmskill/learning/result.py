@@ -100,6 +100,11 @@ class Recorder:
         self._kept: list[tuple[int, np.ndarray, np.ndarray]] = []
         self._used = 0
 
+    @property
+    def used(self) -> int:
+        """Exploration rollouts recorded so far."""
+        return self._used
+
     def update(self, mean_cost: float, mean_path: np.ndarray, paths: np.ndarray, noise: float):
         """Record one update.
 

@@ -380,6 +380,7 @@ def learn(
     learner: Learner | None = None,
     rng: np.random.Generator | int = 0,
     callback=None,
+    guard: bool = True,
 ) -> LearningResult:
     """Learn a task with its own settings (``problem.task``): by default the paper's PI2.
 
@@ -398,6 +399,9 @@ def learn(
         Every draw of the run.
     callback : callable, optional
         See :meth:`~rcmskill.learning.base.Learner.run`.
+    guard : bool
+        See :meth:`~rcmskill.learning.base.Learner.run`; a control run that is not meant to
+        learn (uniform weights) runs without it, which would otherwise keep its best mean.
 
     Returns
     -------
@@ -417,4 +421,5 @@ def learn(
         rng=rng,
         snapshots=tuple(task.snapshots),
         callback=callback,
+        guard=guard,
     )

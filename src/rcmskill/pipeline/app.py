@@ -31,6 +31,7 @@ import time
 import traceback
 from pathlib import Path
 
+from .._cli import EXIT_INTERRUPTED
 from ..experiments import EXPERIMENTS, LONG, NOTEBOOKS
 from ..experiments import sections as experiment_sections
 from . import results as res
@@ -46,7 +47,7 @@ __all__ = [
     "notebook_dir",
 ]
 
-EXIT_ERROR, EXIT_CLAIMS, EXIT_INTERRUPTED = 1, 3, 130
+EXIT_ERROR, EXIT_CLAIMS = 1, 3
 #: Keys that say how to run, not what is computed.
 RUN_KEYS = ("notebooks", "jobs", "paths", "log_level", "allow_failed_claims")
 #: What a results folder holds that no run of the app made (kept across runs, never checked):
@@ -89,7 +90,11 @@ def _plan(cfg, names: list[str]) -> list[tuple[str, Path]]:
     for name in names:
         path = folder / f"{NOTEBOOKS[name]}.ipynb"
         if not path.exists():
-            raise Refused(f"notebooks: {name} has no notebook {path}")
+            where = "paths.notebooks" if cfg.paths.notebooks is not None else "the package"
+            raise Refused(
+                f"{where}: no notebook {path.name} for {name} in {_shown(folder)}"
+                + ("" if folder.is_dir() else " (no such folder)")
+            )
         declared = set(papermill.inspect_notebook(str(path)))
         want = set(PARAMETERS)
         if declared != want:
@@ -251,6 +256,10 @@ def _execute_direct(cfg, names, work: Path, log) -> dict:
     from .progress import reporter
 
     single_threaded()
+    import warnings
+
+    # what joblib says of the tasks an interrupt cancelled: the app's one line says it
+    warnings.filterwarnings("ignore", message=r"\d+ tasks which were still being processed")
     out = {}
     for i, name in enumerate(names, start=1):
         t0 = time.perf_counter()
@@ -331,15 +340,15 @@ def _run(cfg_node, *, mode: str, prog: str, log) -> int:
         raise Refused(f"{runner_only} run with python -m rcmskill.run only (no notebook)")
     final = _results_path(cfg)
     plain = to_plain(cfg)
-    work, old = _prepare(final, plain, names)
-    _TIMES.clear()
-    started, t_start = _now(), time.perf_counter()
     from .environment import quiet_kernels
     from .provenance import code_version
 
-    quiet_kernels(cfg.log_level != "warning", code_version())
-    (work / res.RUN_MARKER).write_text("")
+    _TIMES.clear()
+    started, t_start = _now(), time.perf_counter()
+    work, old = _prepare(final, plain, names)  # removes its own partial copy if interrupted
     try:
+        quiet_kernels(cfg.log_level != "warning", code_version())
+        (work / res.RUN_MARKER).write_text("")
         t0 = time.perf_counter()
         if mode == "notebooks":
             errors = _execute_notebooks(cfg, names, work, final, log)
@@ -364,10 +373,10 @@ def _run(cfg_node, *, mode: str, prog: str, log) -> int:
                 else f"nothing was written to {_shown(final)}"
             )
             raise Refused("; ".join(lines) + f"; {state}")
-        shutil.rmtree(work / ".cache", ignore_errors=True)
         from .export import write_skill
 
-        write_skill(work, cfg)
+        write_skill(work, cfg, work / ".cache")  # from the run's cache, before it goes
+        shutil.rmtree(work / ".cache", ignore_errors=True)
         merged = list(names)
         if old is not None:
             present = set(old.get("notebooks", [])) | set(names)
@@ -383,10 +392,18 @@ def _run(cfg_node, *, mode: str, prog: str, log) -> int:
         if work.exists():
             res.discard(work)
         raise
-    out = res.commit(work, final)
-    log(f"results in {_shown(out)} ({time.perf_counter() - t_start:.1f} s)")
+    try:
+        out = res.commit(work, final)
+        return _report(out, names, cfg, prog, log, time.perf_counter() - t_start)
+    except KeyboardInterrupt:  # held until the swap was done, or after it: the results are written
+        raise InterruptedAfterWriting(_shown(final)) from None
+
+
+def _report(out: Path, names, cfg, prog: str, log, took: float) -> int:
+    """After the swap: where the results are, the claims missed, and the exit status."""
     from ..experiments.claims import failed as failed_claims
 
+    log(f"results in {_shown(out)} ({took:.1f} s)")
     metrics = res.read_metrics(out)
     missed = failed_claims({n: metrics[n] for n in names if n in metrics})
     for line in missed:
@@ -434,12 +451,16 @@ def main(cfg_node, *, mode: str, prog: str) -> int:
         if not multirun:
             raise SystemExit(f"{prog}: {e}") from None
         status, message = EXIT_ERROR, str(e)
+    except InterruptedAfterWriting as e:
+        print(f"{prog}: interrupted after the results were written to {e}", file=sys.stderr)
+        raise SystemExit(EXIT_INTERRUPTED) from None
     except (KeyboardInterrupt, _interrupted()):
-        print(
-            f"{prog}: interrupted; queued notebooks cancelled, kernels stopped; the earlier "
-            "results are unchanged",
-            file=sys.stderr,
+        stopped = (
+            "queued notebooks cancelled, kernels stopped"
+            if mode == "notebooks"
+            else "the experiments stopped"
         )
+        print(f"{prog}: interrupted; {stopped}; the earlier results are unchanged", file=sys.stderr)
         raise SystemExit(EXIT_INTERRUPTED) from None
     else:
         message = None
@@ -447,6 +468,10 @@ def main(cfg_node, *, mode: str, prog: str) -> int:
         _job_report(status, message, prog)
         return 0
     return status
+
+
+class InterruptedAfterWriting(Exception):
+    """A Ctrl-C that came while the results were being swapped in: they are written."""
 
 
 def _interrupted():

@@ -11,32 +11,30 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.dmp import DMP
 from ..core.export import skill_document
 from .results import atomic_write
 
 __all__ = ["write_skill"]
 
 
-def write_skill(results_dir: str | Path, cfg) -> Path | None:
-    """Assemble ``export/skill.json`` from a results folder's arrays and the config.
+def write_skill(results_dir: str | Path, cfg, cache: str | Path | None = None) -> Path:
+    """Assemble ``export/skill.json`` for a run, whichever notebooks it ran.
 
-    Takes the demonstrated weights from ``data/gmr_regression.npz``, the GMM from
-    ``data/gmm_basis.npz`` and each task's learned weights from ``data/pi2_*_rcm.npz`` (those the
-    folder holds). Returns the path, or None when the folder has no skill yet.
+    The demonstrated skill (its weights, its forcing term's GMM, start and goal) is the run's
+    (:func:`rcmskill.experiments.learn`: read from the run's cache, where every notebook that
+    learned it left it, or learned here). Each task it learned is added: from
+    ``data/pi2_*_rcm.npz`` where the folder holds it, else the new-RCM run from the run's cache
+    (a run of ``robot_run`` alone learns it too).
     """
+    from ..experiments import learn
+    from ..experiments._common import learned_new_rcm
 
     root = Path(results_dir)
-    gmr = root / "data" / "gmr_regression.npz"
-    if not gmr.exists():
-        return None
-    with np.load(gmr) as z:
-        omega, n_steps = z["omega"], len(z["t"])
-    gmm = None
-    if (root / "data" / "gmm_basis.npz").exists():
-        with np.load(root / "data" / "gmm_basis.npz") as z:
-            gmm = {k: z[k] for k in ("priors", "means", "covariances")}
-    tasks, start = {}, None
+    learned = learn(cfg, cache)
+    skill = learned.skill
+    fit = skill.forcing
+    gmm = {"priors": fit.priors, "means": fit.means, "covariances": fit.covariances}
+    tasks = {}
     for name in ("pi2_original_rcm", "pi2_new_rcm"):
         path = root / "data" / f"{name}.npz"
         if path.exists():
@@ -48,16 +46,20 @@ def write_skill(results_dir: str | Path, cfg) -> Path | None:
                     "rcm": z["rcm"],
                     "final_trajectory": z["final_trajectory"],
                 }
-                start = z["start"]
-    if start is None:
-        with np.load(gmr) as z:
-            start = z["dmp_path"][0]
-    dmp = DMP.from_settings(cfg.dmp, n_steps)
+    if "new_rcm" not in tasks:
+        result = learned_new_rcm(cfg, cache)
+        if result is not None:
+            tasks["new_rcm"] = {
+                "omega": result.omega,
+                "goal": result.goal,
+                "rcm": np.asarray(cfg.rcm.new, dtype=float),
+                "final_trajectory": result.trajectory,
+            }
     doc = skill_document(
-        dmp,
-        start=start,
-        goal=cfg.goal,
-        omega=omega,
+        skill.dmp,
+        start=learned.start,
+        goal=learned.goal,
+        omega=skill.omega,
         forcing_gmm=gmm,
         tasks=tasks,
         sample_time=cfg.pi2.sample_time,

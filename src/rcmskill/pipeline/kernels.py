@@ -1,17 +1,23 @@
 """Running notebooks with papermill, a few at a time, each in a kernel this process owns.
 
 Each notebook gets its own :class:`jupyter_client.KernelManager` (handed to papermill), so that
-an interrupt (Ctrl-C) can cancel the queued notebooks and shut the running kernels down at once
-instead of letting them run to the end. Executed copies keep no timing metadata and no paths of
-this machine, so the same config gives the same executed notebooks.
+an interrupt (Ctrl-C) can cancel the queued notebooks and kill the running kernels at once
+instead of letting them run to the end. The kernels run in sessions of their own (a terminal's
+Ctrl-C reaches this process only), so on an interrupt this process kills each kernel's process
+group: the kernel and whatever it started (joblib's workers). The notebooks run in daemon
+threads, and an interrupt does not wait for a thread stuck on a dead kernel's socket (the
+blocking client polls it without a timeout). Executed copies keep no timing metadata and no
+paths of this machine, so the same config gives the same executed notebooks.
 """
 
 from __future__ import annotations
 
 import logging
+import os
+import queue
+import signal
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 __all__ = ["Interrupted", "NotebookRunner", "scrub"]
@@ -109,35 +115,71 @@ class NotebookRunner:
         self.log(f"[{i}/{n}] {source.name} done in {self.times[name]:.1f} s")
         return name, None
 
+    def _kill_kernels(self) -> None:
+        """SIGKILL every running kernel's process group (the kernel and its children)."""
+        with self._lock:
+            kernels = list(self._kernels.values())
+        for km in kernels:
+            pgid = getattr(getattr(km, "provisioner", None), "pgid", None)
+            try:
+                if pgid:
+                    os.killpg(pgid, signal.SIGKILL)
+                elif km.has_kernel:
+                    km.shutdown_kernel(now=True)
+            except (OSError, RuntimeError):  # already gone
+                pass
+
     def run(self, jobs: list[tuple[str, Path, Path, dict]]) -> dict[str, object]:
         """Run ``jobs`` = [(name, source, output, parameters)]; returns {name: error or None}.
 
         Raises
         ------
         Interrupted
-            On Ctrl-C: queued notebooks are cancelled and running kernels shut down first.
+            On Ctrl-C: queued notebooks are cancelled and running kernels killed first; returns
+            within :data:`STOP_WAIT` seconds of the interrupt.
         """
         logging.getLogger("papermill").setLevel(logging.WARNING)
         logging.getLogger("traitlets").setLevel(logging.ERROR)
         n = len(jobs)
         for i, (_, source, _, _) in enumerate(jobs, start=1):
             self.log(f"[{i}/{n}] {source.name} queued")
-        pool = ThreadPoolExecutor(max_workers=self.n_workers)
-        futures = [pool.submit(self._one, i, n, *job) for i, job in enumerate(jobs, start=1)]
+        todo: queue.Queue = queue.Queue()
+        for i, job in enumerate(jobs, start=1):
+            todo.put((i, job))
+        out: dict[str, object] = {}
+
+        def worker() -> None:
+            while not self._stop.is_set():
+                try:
+                    i, job = todo.get_nowait()
+                except queue.Empty:
+                    return
+                name, result = self._one(i, n, *job)
+                out[name] = result
+
+        threads = [
+            threading.Thread(target=worker, name=f"notebooks-{k}", daemon=True)
+            for k in range(max(1, min(self.n_workers, n)))
+        ]
+        for t in threads:
+            t.start()
         try:
-            out = dict(f.result() for f in futures)
+            for t in threads:
+                while t.is_alive():
+                    t.join(timeout=0.2)  # a short wait: Ctrl-C is delivered between them
         except KeyboardInterrupt:
             self._stop.set()
-            for f in futures:
-                f.cancel()
-            with self._lock:
-                kernels = list(self._kernels.values())
-            for km in kernels:
-                try:
-                    km.shutdown_kernel(now=True)
-                except Exception:  # noqa: BLE001 - shutting down anyway
-                    pass
-            pool.shutdown(wait=True, cancel_futures=True)
+            # what papermill and jupyter_client log about the kernels killed below is noise now
+            logging.disable(logging.CRITICAL)
+            deadline = time.monotonic() + STOP_WAIT
+            while time.monotonic() < deadline and any(t.is_alive() for t in threads):
+                self._kill_kernels()  # again: a kernel may have started since
+                for t in threads:
+                    t.join(timeout=0.1)
+            self._kill_kernels()
             raise Interrupted from None
-        pool.shutdown(wait=True)
-        return out
+        return {name: out[name] for name, _, _, _ in jobs if name in out}
+
+
+#: Seconds an interrupted run waits for its notebook threads to see their kernels die.
+STOP_WAIT = 3.0

@@ -26,9 +26,12 @@ import json
 import os
 import secrets
 import shutil
+import signal
 import tempfile
+import threading
 import zipfile
 from collections.abc import Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -246,39 +249,67 @@ def save(results_dir: str | os.PathLike, outcome, *, config=None) -> dict[str, l
     return written
 
 
+@contextmanager
+def uninterrupted():
+    """Hold a Ctrl-C (SIGINT) until the block is done, then raise it as KeyboardInterrupt.
+
+    For the few steps that must not stop half-way (swapping a results folder, removing a
+    working copy). Outside the main thread (where no signal handler can be set) it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if held:
+        raise KeyboardInterrupt
+
+
 def stage(results_dir: str | os.PathLike, copy: bool = True) -> Path:
     """A working copy of ``results_dir`` beside it (empty if there is none yet, or ``copy`` is
-    False)."""
+    False). Interrupted while copying, it removes the partial copy."""
     final = Path(results_dir).resolve()
     final.parent.mkdir(parents=True, exist_ok=True)
     work = _fresh(final.parent, f".{final.name}.staging-", folder=True)
-    if copy and final.exists():
-        shutil.copytree(final, work, dirs_exist_ok=True)
+    try:
+        if copy and final.exists():
+            shutil.copytree(final, work, dirs_exist_ok=True)
+    except BaseException:
+        discard(work)
+        raise
     return work
 
 
 def commit(work: str | os.PathLike, results_dir: str | os.PathLike) -> Path:
-    """Swap the working copy in for ``results_dir``: two renames, no copy."""
+    """Swap the working copy in for ``results_dir``: two renames, no copy, not stopped half-way
+    by a Ctrl-C (held until the swap is done, :func:`uninterrupted`)."""
     work, final = Path(work), Path(results_dir).resolve()
-    old = None
-    if final.exists():
-        old = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.old-"))
-        os.rmdir(old)
-        os.rename(final, old)
-    os.rename(work, final)
-    if old is not None:
-        shutil.rmtree(old)
+    with uninterrupted():
+        old = None
+        if final.exists():
+            old = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.old-"))
+            os.rmdir(old)
+            os.rename(final, old)
+        os.rename(work, final)
+        if old is not None:
+            shutil.rmtree(old)
     return final
 
 
 def discard(work: str | os.PathLike, keep_as: str | os.PathLike | None = None) -> Path | None:
-    """Drop a working copy, or keep it under ``keep_as`` (replacing what was there)."""
+    """Drop a working copy, or keep it under ``keep_as`` (replacing what was there); not
+    stopped half-way by a Ctrl-C."""
     work = Path(work)
-    if keep_as is None:
-        shutil.rmtree(work, ignore_errors=True)
-        return None
-    keep = Path(keep_as)
-    if keep.exists():
-        shutil.rmtree(keep)
-    os.rename(work, keep)
+    with uninterrupted():
+        if keep_as is None:
+            shutil.rmtree(work, ignore_errors=True)
+            return None
+        keep = Path(keep_as)
+        if keep.exists():
+            shutil.rmtree(keep)
+        os.rename(work, keep)
     return keep

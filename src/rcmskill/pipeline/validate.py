@@ -35,6 +35,21 @@ def _reach(p: np.ndarray, name: str, reach: float, robot: str) -> None:
         )
 
 
+def _groups(cfg: Config) -> None:
+    """``demos.kind`` and ``learner.name`` are the groups' options, chosen by the group."""
+    from .config import GROUPS
+
+    for group, key in (("demos", "kind"), ("learner", "name")):
+        section = getattr(cfg, group)
+        value = getattr(section, key)
+        chosen = [name for name, cls in GROUPS[group].items() if type(section) is cls]
+        if chosen and value != chosen[0]:
+            raise ValueError(
+                f"{group}.{key}={value!r} does not choose the {group}: choose it with the group, "
+                f"{group}=" + "|".join(GROUPS[group]) + f" (this config has {group}={chosen[0]})"
+            )
+
+
 def _learning(cfg: Config, n_steps: int) -> None:
     """What depends on more than one field of the learning sections."""
     from ..core.dmp import DMP
@@ -43,7 +58,7 @@ def _learning(cfg: Config, n_steps: int) -> None:
     try:
         DMP.from_settings(cfg.dmp, n_steps)
     except ValueError as e:
-        raise ValueError(f"dmp: {e}") from None
+        raise ValueError(f"dmp: {str(e).removeprefix('DMP: ')}") from None
     if cfg.dmp.n_basis > n_steps:
         raise ValueError(
             f"dmp.n_basis={cfg.dmp.n_basis} is invalid: it must be at most the "
@@ -58,7 +73,7 @@ def _learning(cfg: Config, n_steps: int) -> None:
         try:
             make(cfg.learner.name, cfg.learner)
         except ValueError as e:
-            raise ValueError(f"learner: {e}") from None
+            raise ValueError(f"learner ({cfg.learner.name}): {e}") from None
     s = cfg.learners
     for name in s.names:
         if name != "pi2":
@@ -168,6 +183,7 @@ def check(cfg: Config) -> Config:
     """
     from ..experiments import rcm_map
 
+    _groups(cfg)
     check_rules(cfg)
     cfg, X = _demonstrations(cfg)
     _learning(cfg, X.shape[1])

@@ -1,0 +1,178 @@
+"""Ctrl-C at any moment of ``python -m rcmskill.reproduce`` and ``python -m rcmskill.run``: one
+line, exit 130 within 10 s, no process and no staging folder left, the earlier results unchanged.
+
+The signal goes to the command's process group, as a terminal's Ctrl-C does. Every process the
+command starts (kernels, joblib's workers) inherits a marker in its environment, so that the
+test can find any that survive, whatever session or process group they moved to.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+#: The longest an interrupted command may take to exit (the issue's bound).
+STOP_WITHIN = 10.0
+
+
+def digest(folder: Path) -> dict[str, str]:
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+def survivors(mark: str) -> list[int]:
+    """Processes whose environment holds ``mark``: what the command started and left."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            if mark.encode() in (proc / "environ").read_bytes():
+                found.append(int(proc.name))
+        except OSError:  # gone, or not ours to read
+            continue
+    return found
+
+
+@pytest.fixture(scope="module")
+def earlier(tmp_path_factory):
+    """A results folder written before the interrupted run (one cheap experiment, whose
+    settings no run below changes)."""
+    cwd = tmp_path_factory.mktemp("earlier")
+    subprocess.run(
+        [sys.executable, "-m", "rcmskill.run", "gmm_basis", "paths.results=r"],
+        cwd=cwd,
+        check=True,
+        capture_output=True,
+    )
+    return cwd / "r"
+
+
+def interrupt(tmp_path, earlier, command, args, until, *, count=1):
+    """Start ``command`` into a copy of ``earlier``; SIGINT its group once ``count`` lines of
+    its output matched ``until``; return (status, seconds to exit, stderr, folder, mark)."""
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(earlier, results)
+    before = digest(results)
+    mark = f"rcmskill-test-{uuid.uuid4().hex}"
+    env = {**os.environ, "RCMSKILL_TEST_MARK": mark, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", command, *args, "paths.results=results"],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    seen, lines = 0, []
+    for line in proc.stdout:
+        lines.append(line)
+        seen += until(line)
+        if seen >= count:
+            break
+    else:
+        pytest.fail(f"the run ended before the moment to interrupt:\n{''.join(lines[-20:])}")
+    t0 = time.perf_counter()
+    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends
+    try:
+        rest, _ = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail("the run did not stop within 60 s of Ctrl-C")
+    took = time.perf_counter() - t0
+    time.sleep(0.5)  # a killed process leaves /proc at once; give the kernel a moment
+    left = survivors(mark)
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left, f"processes left after Ctrl-C: {left}"
+    assert digest(results) == before, "the earlier results changed"
+    assert not list(tmp_path.glob(".results.*")), list(tmp_path.glob(".results.*"))
+    return proc.returncode, took, rest
+
+
+def one_line(rest: str, prog: str) -> None:
+    assert "Traceback" not in rest, rest[-3000:]
+    after = rest.strip().splitlines()
+    assert after and after[-1].startswith(f"{prog}: interrupted"), rest[-2000:]
+    # nothing but the run's own progress lines besides the one that says so
+    assert all(line.startswith("[") for line in after[:-1]), after
+
+
+@pytest.mark.parametrize(
+    ("moment", "args", "until", "count"),
+    [
+        # the kernels starting: the last notebook queued, nothing run yet
+        ("kernels starting", ["profile=quick", "jobs=2"], lambda s: "8/8] 08" in s, 1),
+        # a cell running in the second notebook, the third queued
+        (
+            "cells running",
+            ["profile=quick", "jobs=1", "notebooks=[gmm_basis,gmr_regression,pi2_original_rcm]"],
+            lambda s: "done in" in s,
+            1,
+        ),
+        # the paper profile inside both long notebooks' joblib loops at once
+        (
+            "inside learners' and rcm_map's parallel loops",
+            ["notebooks=[learners,rcm_map]", "jobs=2"],
+            lambda s: s.startswith(("[learners] ", "[rcm_map] ")) and " runs, " in s,
+            2,
+        ),
+    ],
+)
+def test_ctrl_c_stops_the_notebooks_at_any_moment(tmp_path, earlier, moment, args, until, count):
+    status, took, rest = interrupt(
+        tmp_path, earlier, "rcmskill.reproduce", args, until, count=count
+    )
+    assert status == 130, rest[-2000:]
+    assert took < STOP_WITHIN, f"{moment}: {took:.1f} s"
+    one_line(rest, "rcmskill.reproduce")
+    assert "done in" not in rest  # no queued notebook ran after the signal
+
+
+@pytest.mark.parametrize("name", ["learners", "rcm_map"])
+def test_ctrl_c_stops_the_kernel_free_runner_inside_its_parallel_loop(tmp_path, earlier, name):
+    status, took, rest = interrupt(
+        tmp_path,
+        earlier,
+        "rcmskill.run",
+        [name],
+        lambda s: s.startswith(f"[{name}] ") and " runs, " in s,
+    )
+    assert status == 130 and took < STOP_WITHIN, (status, took, rest[-2000:])
+    one_line(rest, "rcmskill.run")
+
+
+@pytest.mark.parametrize("delay", [0.05, 0.5, 1.0])
+def test_ctrl_c_while_the_command_starts_is_one_line(tmp_path, delay):
+    """Before the app's own handling is in place (imports, Hydra composing the config)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rcmskill.reproduce", "profile=quick", "paths.results=r"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    time.sleep(delay)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    # killed by the signal itself before Python's handler exists (-2, a shell shows 130)
+    assert proc.returncode in (130, -signal.SIGINT), err
+    assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
+    assert not (tmp_path / "r").exists() and not list(tmp_path.glob(".r.*"))
