@@ -54,9 +54,15 @@ def test_the_fields_parts_have_their_shapes_and_symmetry(cfg, fitted, reading):
     np.testing.assert_allclose(b[500], pull + a.forcing[500], rtol=1e-12)
 
 
-def test_eq2_stiffness_is_the_inverse_covariance_capped_at_k_max(cfg, fitted):
+def test_eq2_stiffness_is_the_inverse_conditional_covariance_capped_at_k_max(cfg, fitted):
+    """K_k^p = kappa hat Sigma_XX,k^-1: the spread across demonstrations at a given time,
+    Sigma_XX - Sigma_Xt Sigma_tt^-1 Sigma_tX, not the marginal Sigma_XX (which also holds the
+    movement along the component's time window)."""
     a, rep = fitted["eq2"], cfg.reproduction
-    S = a.position.covariances[:, 1:, 1:]  # Sigma_XX,k of the (t, X) mixture
+    c = a.position.covariances  # the (t, X) mixture, time first
+    S = c[:, 1:, 1:] - np.einsum("ki,kj->kij", c[:, 1:, 0], c[:, 0, 1:]) / c[:, :1, :1]
+    along = np.linalg.eigvalsh(c[:, 1:, 1:]).max(axis=1)
+    assert np.all(np.linalg.eigvalsh(S).max(axis=1) < along)  # conditioning removes spread
     w, V = np.linalg.eigh(S)
     uncapped = rep.stiffness_scale / w
     expected = (V * np.minimum(uncapped, rep.k_max)[:, None, :]) @ np.swapaxes(V, 1, 2)
@@ -105,6 +111,23 @@ def test_reproductions_from_the_start_box_pass_the_rcm_and_reach_the_goal(
     d, _ = closest_approach(r.X, cfg.rcm.original)
     assert np.all(d < 1e-3), d
     assert np.all(np.linalg.norm(r.X[:, -1] - cfg.goal, axis=1) < 1e-3)
+
+
+@pytest.mark.parametrize("seed", [101, 105])
+def test_eq2_passes_the_rcm_on_the_seeds_the_marginal_stiffness_missed(seed):
+    """With the marginal Sigma_XX,k these seeds' worst reproductions passed the RCM at 3.45 and
+    1.34 mm (the along-path stiffness was soft, and the forcing term's regression error became
+    a timing error of the passage); with the conditional covariance, within the claim's 1 mm."""
+    from rcmskill.experiments import demonstrations
+    from rcmskill.pipeline.config import compose
+
+    cfg = compose([f"seed={seed}"])
+    X = demonstrations.load_demonstrations(cfg)
+    starts = demonstrations.random_starts(cfg, X)
+    models = demonstrations.fit_readings(cfg, X)
+    for scale, x0 in starts.items():
+        d, _ = closest_approach(models["eq2"].reproduce(x0).X, cfg.rcm.original)
+        assert d.max() <= cfg.claims.passage_mm * 1e-3, (scale, 1e3 * d.max())
 
 
 def test_the_same_seed_gives_the_same_field(cfg, demonstrations):

@@ -91,3 +91,28 @@ def test_the_readme_blocks_show_seed_zero_beside_the_sweep(tmp_path):
     assert out == "a\n<!-- claims:start -->\nnew\n<!-- claims:end -->\nb\n"
     with pytest.raises(SystemExit, match="lacks the markers"):
         summarize._block("no markers", "claims", "x")
+
+
+@pytest.mark.slow
+def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
+    """``python -m rcmskill.reporting.outliers``: the marginal stiffness misses seed 101's RCM,
+    the conditional one passes it; seed 107's Fig. 6 miss is a learning residual (the task's
+    optimum passes, another exploration stream passes)."""
+    import json
+
+    from rcmskill.reporting import outliers
+
+    assert outliers.main(["--out", str(tmp_path)]) == 0
+    n = json.loads((tmp_path / "outliers.json").read_text())
+    eq2 = n["eq2_seed101"]
+    assert eq2["marginal"]["worst_passage_mm"] > 1.0 > eq2["conditional"]["worst_passage_mm"]
+    lo, _ = eq2["demos_passage_steps"]
+    assert eq2["marginal"]["worst_passage_step"] < lo  # early: the timing error
+    assert (
+        eq2["conditional"]["stiffness_zz_at_passage"] > eq2["marginal"]["stiffness_zz_at_passage"]
+    )
+    fig6 = n["fig6_seed107"]
+    assert fig6["final_passage_mm"]["project"] > fig6["threshold_mm"] > fig6["optimum_passage_mm"]
+    assert min(fig6["final_passage_mm"].values()) < fig6["threshold_mm"]
+    for stem in ("eq2_seed101", "fig6_seed107"):
+        assert (tmp_path / f"{stem}.png").stat().st_size > 10_000

@@ -8,11 +8,16 @@ A K-component GMM on the demonstrations' pooled ``(t, X_t)`` gives the activatio
 eq. (9) and the components' spatial means ``mu_k^X``. Two readings:
 
 ``"eq2"`` (the default, eq. (2) as written)
-    Each component has its own stiffness from the demonstrations' spatial covariance
-    ``Sigma_XX,k`` (stiff where they agree, as in Calinon's minimal-intervention reading):
-    ``K_k^p = kappa Sigma_XX,k^{-1}`` with every eigenvalue capped at ``k_max``, and critical
-    damping ``K_k^v = 2 (K_k^p)^{1/2}``. The forcing term ``F(t)`` is kept: the one each
-    demonstration needs under this field, read off it
+    Each component has its own stiffness from the demonstrations' spread *at a given time*, the
+    conditional covariance of eq. (8),
+    ``hat Sigma_XX,k = Sigma_XX,k - Sigma_Xt,k Sigma_tt,k^{-1} Sigma_tX,k`` (stiff where they
+    agree, as in Calinon's minimal-intervention reading): ``K_k^p = kappa hat Sigma_XX,k^{-1}``
+    with every eigenvalue capped at ``k_max``, and critical damping ``K_k^v = 2 (K_k^p)^{1/2}``.
+    The marginal ``Sigma_XX,k`` (the project's first choice) also holds the movement itself
+    over the component's time window: it is wide along the path, so the field was soft along it,
+    and the forcing term's regression error became a timing error of the passage (seeds 101 and
+    105 missed the RCM by 3.45 and 1.34 mm; docs/method.md). The forcing term ``F(t)`` is
+    kept: the one each demonstration needs under this field, read off it
     (``F_t = Xdd_t - sum_k h_k (K_k^p (mu_k - X_t) - K_k^v Xd_t)``, with the Euler-consistent
     differences of :meth:`rcmskill.core.dmp.DMP.forcing_targets`), pooled and regressed on ``t`` by
     a second GMM/GMR (eqs. 3-10).
@@ -37,7 +42,24 @@ from ._settings import between, check, positive, setting
 from .dmp import Rollout
 from .gmr import GMMSettings, MixtureFit, fit_gmm
 
-__all__ = ["AttractorSettings", "Attractors", "Reading", "fit_attractors", "fit_position"]
+__all__ = [
+    "AttractorSettings",
+    "Attractors",
+    "Reading",
+    "Stiffness",
+    "fit_attractors",
+    "fit_position",
+]
+
+
+class Stiffness(enum.StrEnum):
+    """Which covariance of a component ``eq2``'s stiffness inverts (module docstring)."""
+
+    #: ``hat Sigma_XX,k`` of eq. (8): the demonstrations' spread at a given time.
+    conditional = "conditional"
+    #: ``Sigma_XX,k``: also the movement along the component's time window (the project's first
+    #: rule, kept to show why it missed the RCM on two unseen seeds).
+    marginal = "marginal"
 
 
 class Reading(enum.StrEnum):
@@ -56,18 +78,22 @@ class AttractorSettings:
     Attributes
     ----------
     stiffness_scale : float
-        ``kappa`` of ``eq2``: ``K_k^p = kappa Sigma_XX,k^-1`` (m^2 / sample^2), chosen on the
+        ``kappa`` of ``eq2``: ``K_k^p = kappa hat Sigma_XX,k^-1`` (m^2 / sample^2), chosen on the
         tuning seeds 0-3 (lower scales left F to carry the motion and some seeds missed the RCM).
     k_max : float
         Cap on every eigenvalue of ``K_k^p`` per sample^2 (``eq2``), in (0, 1).
     k_p : float
         The one isotropic gain of ``tracking`` per sample^2, in (0, 1): 1e-3 joins the
         regression in about 150 samples.
+    stiffness : Stiffness
+        The covariance ``eq2``'s stiffness inverts: ``conditional`` (eq. 8's, the default) or
+        ``marginal``.
     """
 
     stiffness_scale: float = setting(5e-8, rule=positive)
     k_max: float = setting(0.05, rule=between(0.0, 1.0, open_lo=True, open_hi=True))
     k_p: float = setting(1e-3, rule=between(0.0, 1.0, open_lo=True, open_hi=True))
+    stiffness: Stiffness = Stiffness.conditional
 
 
 def _psd_power(S: np.ndarray, power: float, cap: float | None = None, scale: float = 1.0):
@@ -235,8 +261,13 @@ def fit_attractors(
             Reading(reading), position, h, stiffness, damping, targets, np.zeros((N, dim)), None
         )
     kappa, k_max = float(settings.stiffness_scale), float(settings.k_max)
-    cov = position.covariances[:, 1:, 1:]
-    stiffness = _psd_power(cov, -1.0, cap=k_max, scale=kappa)
+    # hat Sigma_XX,k of eq. (8): the spread across demonstrations given t, not along the path
+    spread = (
+        reg.cond_covariances
+        if settings.stiffness == Stiffness.conditional
+        else position.covariances[:, 1:, 1:]
+    )
+    stiffness = _psd_power(spread, -1.0, cap=k_max, scale=kappa)
     damping = _psd_power(stiffness, 0.5, scale=2.0)
     mu = position.means[:, 1:]
     targets = np.broadcast_to(mu, (N, K, dim)).copy()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["closest_approach", "distance_to_segment", "norm"]
+__all__ = ["closest_approach", "distance_to_segment", "norm", "polyline_distance"]
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -113,3 +113,42 @@ def closest_approach(
     rows = np.arange(len(d))
     index = offset + seg + (u[rows, seg] >= 1.0)
     return d[rows, seg].reshape(lead), index.reshape(lead)[()]
+
+
+def polyline_distance(points: np.ndarray, polyline: np.ndarray, chunk: int = 128) -> np.ndarray:
+    """Distance of each point to a polyline: the nearest point of any of its segments.
+
+    How far a path is from another *as a curve*, whatever the timing along it (Fig. 6 draws
+    paths in space): a sample ``i`` of ``points`` is measured to the whole polyline, not to its
+    sample ``i``.
+
+    Parameters
+    ----------
+    points : ndarray, shape (..., n, dim)
+    polyline : ndarray, shape (m, dim)
+        ``m >= 2`` vertices.
+    chunk : int
+        Points measured at once (memory ``chunk * m * dim`` floats).
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+    """
+    P = np.asarray(points, dtype=float)
+    L = np.asarray(polyline, dtype=float)
+    if L.ndim != 2 or len(L) < 2 or P.shape[-1] != L.shape[1]:
+        raise ValueError(
+            f"polyline must have shape (m >= 2, {P.shape[-1]}) like the points, got {L.shape}"
+        )
+    lead = P.shape[:-1]
+    flat = P.reshape(-1, P.shape[-1])
+    a, ab = L[:-1], np.diff(L, axis=0)
+    ab2 = np.maximum(_dot(ab, ab), 1e-300)
+    out = np.empty(len(flat))
+    for i in range(0, len(flat), chunk):
+        ap = flat[i : i + chunk, None, :] - a  # (c, m - 1, dim)
+        along = np.einsum("cmj,mj->cm", ap, ab)
+        u = np.clip(along / ab2, 0.0, 1.0)
+        d2 = _dot(ap, ap) - 2.0 * u * along + u * u * ab2  # |ap - u ab|^2
+        out[i : i + chunk] = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
+    return out.reshape(lead)

@@ -29,7 +29,8 @@ class ClaimsSettings:
         A learned path's end from the goal, mm.
     reference_rms_mm : float
         Fig. 6's final path from the demonstrated one, mm ("the samples converge to the
-        original trajectory").
+        original trajectory"): the RMS over the movement of each sample's distance to the
+        demonstrated path as a curve (``reference_spatial_rms_mm``, what the figure shows).
     tip_rms_mm : float
         The robot's tip tracking, RMS, mm.
     shaft_rcm_mm : float

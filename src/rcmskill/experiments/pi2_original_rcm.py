@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import figures
+from ..core.geometry import polyline_distance
 from ..learning.pi2 import PI2
 from ..learning.result import LearningResult
 from ..learning.tasks import learn, original_problem
@@ -36,12 +37,26 @@ def original_rcm_problem(cfg, learned: Learned, rng: np.random.Generator):
     )
 
 
-def _reference_distance(paths: np.ndarray, reference: np.ndarray, prefix: str) -> dict:
-    """RMS and largest distance (mm) of paths (..., n, 3) from a reference path (n, 3), at the
-    same time step (the worst over paths)."""
-    d = np.linalg.norm(np.asarray(paths) - reference, axis=-1)
+def reference_distance(paths: np.ndarray, reference: np.ndarray, prefix: str = "") -> dict:
+    """How far paths (..., n, 3) are from the demonstrated path (n, 3), in mm (the worst path).
+
+    ``reference_spatial_rms_mm`` and ``reference_spatial_max_mm``: each sample's distance to the
+    demonstrated path *as a curve* (:func:`rcmskill.core.geometry.polyline_distance`), RMS over
+    the movement and largest: what Fig. 6 shows, paths in space. ``reference_rms_mm`` and
+    ``reference_max_mm``: the distance to the demonstrated path's sample at the same time step,
+    which also counts how early or late a path is along the curve, which the figure cannot show.
+    """
+    paths = np.asarray(paths, dtype=float)
+    d = np.linalg.norm(paths - reference, axis=-1)
+    s = polyline_distance(paths, reference)
+
+    def rms(x):
+        return 1e3 * float(np.max(np.sqrt(np.mean(x**2, axis=-1))))
+
     return {
-        f"{prefix}reference_rms_mm": 1e3 * float(np.max(np.sqrt(np.mean(d**2, axis=-1)))),
+        f"{prefix}reference_spatial_rms_mm": rms(s),
+        f"{prefix}reference_spatial_max_mm": 1e3 * float(np.max(s)),
+        f"{prefix}reference_rms_mm": rms(d),
         f"{prefix}reference_max_mm": 1e3 * float(np.max(d)),
     }
 
@@ -84,16 +99,16 @@ def outcome(cfg, learned: Learned, result: LearningResult, control: LearningResu
         "spread_last_mm": 1e3 * result.spread[-1],
         "spread_ratio": result.spread[-1] / result.spread[0],
         "noise_ratio": result.noise[-1] / result.noise[0],
-        **_reference_distance(result.means[0], reference, "initial_"),
-        **_reference_distance(result.trajectory, reference, ""),
+        **reference_distance(result.means[0], reference, "initial_"),
+        **reference_distance(result.trajectory, reference),
         **passage(control.trajectory, rcm, g, prefix="control_"),
-        **_reference_distance(control.trajectory, reference, "control_"),
+        **reference_distance(control.trajectory, reference, "control_"),
         "control_cost_last": control.final_cost,
         "control_spread_ratio": control.spread[-1] / control.spread[0],
     }
     metrics["learning_over_control_cost"] = result.final_cost / control.final_cost
     metrics["learning_over_control_reference"] = (
-        metrics["reference_rms_mm"] / metrics["control_reference_rms_mm"]
+        metrics["reference_spatial_rms_mm"] / metrics["control_reference_spatial_rms_mm"]
     )
     c = cfg.claims
     claims = [
@@ -107,10 +122,13 @@ def outcome(cfg, learned: Learned, result: LearningResult, control: LearningResu
         Claim(
             "goal", "the learned path ends at the goal (Fig. 6)", "goal_error_mm", "<=", c.goal_mm
         ),
+        # measured as the figure shows it: the distance to the demonstrated path as a curve, in
+        # space (the per-step distance, reported beside it, also counts timing along the path)
         Claim(
             "converges_to_demonstration",
-            "all the samples gradually converge to the original trajectory (Fig. 6)",
-            "reference_rms_mm",
+            "all the samples gradually converge to the original trajectory (Fig. 6), as a "
+            "curve in space",
+            "reference_spatial_rms_mm",
             "<=",
             c.reference_rms_mm,
         ),

@@ -6,6 +6,7 @@ import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..core.geometry import polyline_distance
 from ._draw import axes3d, equal, points, side, side_points, thin
 from ._style import style
 
@@ -19,8 +20,9 @@ def learning_process(
 
     samples : shape (n_snap, K, n, 3); means : shape (n_snap, n, 3); updates : shape (n_snap,);
     reference : the undisturbed skill's path, shape (n, 3), drawn dashed (Fig. 6), with a third
-    panel: each shown mean's distance from it over the movement; control : the final mean path of
-    the control run without learning, shape (n, 3), drawn dotted.
+    panel: each shown mean's distance from it as a curve over the movement, and the last one's
+    to its sample at the same time step; control : the final mean path of the control run
+    without learning, shape (n, 3), drawn dotted.
     """
     target = rcm if new_rcm is None else new_rcm
     cols = 3 if reference is not None else 2
@@ -68,16 +70,22 @@ def learning_process(
             ax3 = fig.add_subplot(1, cols, 3)
             t = np.arange(len(reference))
             for m, u, c in zip(means, updates, colours, strict=True):
-                d = 1e3 * np.linalg.norm(m - reference, axis=1)
-                ax3.plot(
-                    t,
-                    d,
-                    color=c,
-                    lw=1.2,
-                    label=f"update {u + 1}: RMS {np.sqrt(np.mean(d**2)):.2f} mm",
-                )
+                d = 1e3 * polyline_distance(m, reference)
+                rms = np.sqrt(np.mean(d**2))
+                ax3.plot(t, d, color=c, lw=1.2, label=f"update {u + 1}: RMS {rms:.2f} mm")
+            last = means[-1]
+            per_step = 1e3 * np.linalg.norm(last - reference, axis=1)
+            ax3.plot(
+                t,
+                per_step,
+                color=colours[-1],
+                lw=0.8,
+                ls="--",
+                label=f"update {updates[-1] + 1}, at the same time step: RMS "
+                f"{np.sqrt(np.mean(per_step**2)):.2f} mm",
+            )
             if control is not None:
-                d = 1e3 * np.linalg.norm(control - reference, axis=1)
+                d = 1e3 * polyline_distance(control, reference)
                 ax3.plot(
                     t,
                     d,
@@ -86,8 +94,13 @@ def learning_process(
                     ls=":",
                     label=f"control, last: RMS {np.sqrt(np.mean(d**2)):.2f} mm",
                 )
+            ax3.set_yscale("log")
             ax3.set_xlabel("time step t (samples)")
-            ax3.set_ylabel("distance from the demonstrated skill's path (mm)")
-            ax3.set_title("does the mean converge to the demonstrated path?")
-            ax3.legend(loc="upper right", fontsize=6)
+            ax3.set_ylabel("distance from the demonstrated path (mm)")
+            ax3.set_title(
+                "distance to the demonstrated path as a curve (the claim);\n"
+                "dashed: to its sample at the same time step",
+                fontsize=9,
+            )
+            ax3.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=6, ncol=2)
     return fig
