@@ -19,7 +19,7 @@ import yaml
 
 import rcmskill
 from rcmskill.core._settings import defaults as field_defaults
-from rcmskill.experiments import NOTEBOOKS
+from rcmskill.experiments import INTERACTIVE, NOTEBOOKS
 from rcmskill.pipeline import config
 from rcmskill.pipeline.app import PARAMETERS
 from rcmskill.pipeline.config import Config, compose
@@ -253,11 +253,13 @@ def test_from_plain_merges_into_the_schema_and_refuses_unknown_keys():
         config.from_plain({"sede": 3})
 
 
-@pytest.mark.parametrize("name", list(NOTEBOOKS))
+@pytest.mark.parametrize("name", [*NOTEBOOKS, *INTERACTIVE])
 def test_a_notebooks_parameters_are_what_the_app_injects(name):
     """No copy of the schema: the overrides (none: the paper profile), where to write, the cache
-    and the progress; the notebook composes conf/ itself."""
-    path = ROOT / "notebooks" / f"{NOTEBOOKS[name]}.ipynb"
+    and the progress; the notebook composes conf/ itself (the explore notebook too, which the
+    app does not run)."""
+    stems = {**NOTEBOOKS, **INTERACTIVE}
+    path = ROOT / "notebooks" / f"{stems[name]}.ipynb"
     declared = papermill.inspect_notebook(str(path))
     assert list(declared) == list(PARAMETERS)
     nb = nbformat.read(path, as_version=4)
@@ -266,7 +268,7 @@ def test_a_notebooks_parameters_are_what_the_app_injects(name):
     exec(cell.source, {}, values)  # noqa: S102 - the notebook's own literal assignments
     assert values == {
         "overrides": [],
-        "results_dir": f"../results/interactive/{NOTEBOOKS[name]}",
+        "results_dir": f"../results/interactive/{stems[name]}",
         "cache_dir": None,
         "progress": "notebook",
     }

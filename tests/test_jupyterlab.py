@@ -101,35 +101,39 @@ def lab(tmp_path):
         server.kill()
 
 
-def test_a_notebook_runs_in_jupyterlab_and_leaves_the_reproduction_untouched(lab):
-    from selenium import webdriver
-    from selenium.common.exceptions import TimeoutException
-    from selenium.webdriver.chrome.service import Service
-    from selenium.webdriver.common.by import By
-    from selenium.webdriver.support import expected_conditions as ec
-    from selenium.webdriver.support.ui import WebDriverWait
+class Lab:
+    """A headless Chromium on JupyterLab: open a notebook, run it all, read what it shows."""
 
-    folder, url, token = lab
-    before = _digest(folder / "results")
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for flag in (
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--window-size=1400,1000",
-        f"--user-data-dir={folder / '.chrome'}",
-    ):
-        options.add_argument(flag)
-    browser = webdriver.Chrome(service=Service(DRIVER), options=options)
-    try:
-        browser.get(f"{url}/lab/tree/notebooks/{NOTEBOOK}.ipynb?token={token}")
-        wait = WebDriverWait(browser, 120)
+    def __init__(self, folder: Path, url: str, token: str):
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+
+        options = webdriver.ChromeOptions()
+        options.binary_location = CHROMIUM
+        for flag in (
+            "--headless=new",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--window-size=1400,1000",
+            f"--user-data-dir={folder / '.chrome'}",
+        ):
+            options.add_argument(flag)
+        self.folder, self.url, self.token = folder, url, token
+        self.browser = webdriver.Chrome(service=Service(DRIVER), options=options)
+
+    def open(self, notebook: str) -> None:
+        from selenium.webdriver.common.by import By
+        from selenium.webdriver.support import expected_conditions as ec
+        from selenium.webdriver.support.ui import WebDriverWait
+
+        b = self.browser
+        b.get(f"{self.url}/lab/tree/notebooks/{notebook}.ipynb?token={self.token}")
+        wait = WebDriverWait(b, 120)
         wait.until(ec.presence_of_element_located((By.CSS_SELECTOR, ".jp-Notebook .jp-Cell")))
         # the notebook is open and its kernel started
         wait.until(
@@ -138,45 +142,74 @@ def test_a_notebook_runs_in_jupyterlab_and_leaves_the_reproduction_untouched(lab
             )
         )
 
-        def prompts(b):
-            cells = b.find_elements(By.CSS_SELECTOR, ".jp-CodeCell .jp-InputPrompt")
-            return [p.text for p in cells]
+    def prompts(self) -> list[str]:
+        from selenium.webdriver.common.by import By
 
-        def run_all():
-            menu = browser.find_elements(By.CSS_SELECTOR, ".lm-MenuBar-item")
+        cells = self.browser.find_elements(By.CSS_SELECTOR, ".jp-CodeCell .jp-InputPrompt")
+        return [p.text for p in cells]
+
+    def errors(self) -> list:
+        from selenium.webdriver.common.by import By
+
+        error = "[data-mime-type='application/vnd.jupyter.error']"
+        return self.browser.find_elements(By.CSS_SELECTOR, error)
+
+    def finished(self) -> bool:
+        seen = self.prompts()
+        return bool(seen) and all(p.startswith("[") and p[1:-2].strip().isdigit() for p in seen)
+
+    def run_all(self, timeout: float = 300) -> None:
+        """Run every cell; return when all ran or one failed."""
+        from selenium.common.exceptions import TimeoutException
+        from selenium.webdriver.common.by import By
+        from selenium.webdriver.support import expected_conditions as ec
+        from selenium.webdriver.support.ui import WebDriverWait
+
+        b = self.browser
+
+        def click_run_all():
+            menu = b.find_elements(By.CSS_SELECTOR, ".lm-MenuBar-item")
             next(m for m in menu if m.text == "Run").click()
-            wait.until(
+            WebDriverWait(b, 120).until(
                 ec.element_to_be_clickable((By.CSS_SELECTOR, "li[data-command='runmenu:run-all']"))
             ).click()
 
         # "idle" can show before the kernel's connection is up, and a run-all then queues
         # nothing: run all again until some cell is queued or has run (no cell runs twice)
         for _ in range(6):
-            run_all()
+            click_run_all()
             try:
-                WebDriverWait(browser, 20).until(lambda b: any(p != "[ ]:" for p in prompts(b)))
+                WebDriverWait(b, 20).until(lambda b: any(p != "[ ]:" for p in self.prompts()))
                 break
             except TimeoutException:
                 continue
-
-        def finished(b):
-            seen = prompts(b)
-            return seen and all(p.startswith("[") and p[1:-2].strip().isdigit() for p in seen)
-
-        def errors(b):
-            error = "[data-mime-type='application/vnd.jupyter.error']"
-            return b.find_elements(By.CSS_SELECTOR, error)
-
         # run-all stops at an error: report it below rather than time out
-        WebDriverWait(browser, 300).until(lambda b: errors(b) or finished(b))
-        images = browser.find_elements(By.CSS_SELECTOR, ".jp-OutputArea-output img")
-        assert not errors(browser), [e.text[:300] for e in errors(browser)]
-        assert finished(browser) and images, "no figure in the notebook"
+        WebDriverWait(b, timeout).until(lambda b: self.errors() or self.finished())
+
+    def screenshot(self, name: str) -> None:
+        """What the user saw, kept where RCMSKILL_SCREENSHOT_DIR says (the test folder else)."""
+        shot = Path(os.environ.get("RCMSKILL_SCREENSHOT_DIR", self.folder)) / name
+        self.browser.save_screenshot(str(shot))
+
+    def quit(self) -> None:
+        self.browser.quit()
+
+
+def test_a_notebook_runs_in_jupyterlab_and_leaves_the_reproduction_untouched(lab):
+    from selenium.webdriver.common.by import By
+
+    folder, url, token = lab
+    before = _digest(folder / "results")
+    client = Lab(folder, url, token)
+    try:
+        client.open(NOTEBOOK)
+        client.run_all()
+        images = client.browser.find_elements(By.CSS_SELECTOR, ".jp-OutputArea-output img")
+        assert not client.errors(), [e.text[:300] for e in client.errors()]
+        assert client.finished() and images, "no figure in the notebook"
     finally:
-        # what the user saw, kept where RCMSKILL_SCREENSHOT_DIR says (the test folder otherwise)
-        shot = Path(os.environ.get("RCMSKILL_SCREENSHOT_DIR", folder)) / "jupyterlab.png"
-        browser.save_screenshot(str(shot))
-        browser.quit()
+        client.screenshot("jupyterlab.png")
+        client.quit()
     out = folder / "results" / "interactive" / NOTEBOOK
     assert (out / "figures" / "fig05_gmr_regression.png").stat().st_size > 5000
     assert (out / "config.yaml").exists()
@@ -197,3 +230,56 @@ def test_a_notebook_runs_in_jupyterlab_and_leaves_the_reproduction_untouched(lab
     b = np.load(folder / "app" / "data" / "gmr_regression.npz")
     for key in a.files:
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+#: The explore view's plotly data, as the browser holds it: each trace's name and length, the
+#: adapted path's points, and the numbers panel's text.
+_VIEW = """
+const plot = document.querySelector('.js-plotly-plot');
+if (!plot || !plot.data) { return null; }
+const adapted = plot.data.find(t => t.name === 'adapted');
+const numbers = [...document.querySelectorAll('.widget-html-content')].map(e => e.innerText);
+return {
+  traces: plot.data.map(t => [t.name, t.x ? t.x.length : 0]),
+  adapted: adapted ? Array.from(adapted.x).slice(0, 1000) : null,
+  numbers: numbers.join(' | '),
+};
+"""
+
+
+def test_the_explore_view_redraws_when_the_port_slider_moves(lab):
+    """09_explore in JupyterLab: the 3-D view shows the adapted path; moving the port's x
+    slider recomputes it: the view's data and the numbers change, and nothing shows an
+    error."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    folder, url, token = lab
+    client = Lab(folder, url, token)
+    b = client.browser
+    try:
+        client.open("09_explore")
+        client.run_all()
+        assert not client.errors(), [e.text[:300] for e in client.errors()]
+        assert client.finished()
+        first = WebDriverWait(b, 120).until(
+            lambda b: (v := b.execute_script(_VIEW)) and v["adapted"] and "passage" in v["numbers"]
+            and "verdict" in v["numbers"] and v
+        )  # fmt: skip
+        names = [name for name, _ in first["traces"]]
+        assert {"phantom", "demonstrations", "before", "optimum", "adapted", "robot"} <= set(names)
+        # the port's x: its slider's readout takes a typed value (let go: one change)
+        readout = b.find_elements(By.CSS_SELECTOR, ".widget-slider .widget-readout")[0]
+        readout.click()
+        readout.send_keys(Keys.CONTROL, "a")
+        readout.send_keys("0.02", Keys.ENTER)
+        moved = WebDriverWait(b, 120).until(
+            lambda b: (v := b.execute_script(_VIEW)) and v["adapted"] != first["adapted"]
+            and v["numbers"] != first["numbers"] and "verdict" in v["numbers"] and v
+        )  # fmt: skip
+        assert "Error" not in moved["numbers"], moved["numbers"]
+        assert not client.errors()
+        client.screenshot("explore.png")
+    finally:
+        client.quit()

@@ -487,3 +487,28 @@ def test_the_learned_path_is_executed_within_the_acceptance_numbers(learned_run)
     tips = run.tip_executed[run.inserted]
     top = PHANTOM.wall_height(tips[:, :2]) + PHANTOM.wall / 2.0 / PHANTOM.rotation[2, 2]
     assert np.all(tips[:, 2] < top)
+
+
+def test_a_path_the_robot_cannot_run_is_a_measured_miss_not_a_crash():
+    """Figs. 10-11's experiment on a path that misses the port: the run completes with why, and
+    every claim of the robot fails (so a seed's other results are kept)."""
+    from rcmskill import experiments
+    from rcmskill.experiments import robot_run
+    from rcmskill.learning.result import LearningResult
+    from rcmskill.pipeline.config import compose
+
+    cfg = compose(["profile=quick"])
+    learned = experiments.learn(cfg)
+    path = learned.skill.rollout(learned.start, learned.goal).X[0]  # the demonstrated path
+    arm = robot_run.execute(cfg, path)  # it passes the original RCM, not rcm.new
+    assert isinstance(arm, robot_run.Unexecuted) and "misses the RCM" in arm.reason
+    arrays = ("cost", "rollouts", "spread", "noise", "snapshot_updates", "samples", "means")
+    learning = LearningResult(
+        **dict.fromkeys(arrays, np.zeros(1)), theta=np.zeros(1), trajectory=path,
+        final_cost=0.0, total_rollouts=0, omega=np.zeros((3, 1)), goal=learned.goal,
+        converged_at=0,
+    )  # fmt: skip
+    out = robot_run.outcome(cfg, learned, learning, arm)
+    assert out.metrics["executed"] == 0 and "misses the RCM" in out.metrics["robot_error"]
+    assert set(out.figures) == {"fig10_robot_snapshots", "fig11_robot_tracking"}
+    assert out.claims and not any(c["passed"] for c in out.claims.values())

@@ -35,6 +35,7 @@ from ._optimum import solve_optimum
 
 __all__ = [
     "EXPERIMENTS",
+    "INTERACTIVE",
     "learn",
     "learn_new_rcm",
     "load_demonstrations",
@@ -69,12 +70,15 @@ NOTEBOOKS = {
 EXPERIMENTS = (*NOTEBOOKS, "rcm_port")
 #: Experiments that report progress.
 LONG = ("learners", "rcm_map")
+#: Notebooks that make no paper figure and that no run of the app executes (JupyterLab only).
+INTERACTIVE = {"explore": "09_explore"}
 
 
 def module(name: str):
     """The module of experiment ``name`` (imported when first asked for)."""
-    if name not in EXPERIMENTS:
-        raise ValueError(f"unknown experiment {name!r}; known: {list(EXPERIMENTS)}")
+    if name not in EXPERIMENTS and name not in INTERACTIVE:
+        known = [*EXPERIMENTS, *INTERACTIVE]
+        raise ValueError(f"unknown experiment {name!r}; known: {known}")
     return importlib.import_module(f".{name}", __name__)
 
 

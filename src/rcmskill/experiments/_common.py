@@ -279,15 +279,21 @@ def new_rcm_problem(cfg, learned: Learned, port=None, rcm_cost=None):
     )
 
 
-def learn_new_rcm(cfg, learned: Learned, cache: str | Path | None = None) -> LearningResult:
+def learn_new_rcm(
+    cfg, learned: Learned, cache: str | Path | None = None, callback=None
+) -> LearningResult:
     """The configured learner (the paper's PI2) on the new-RCM task (Figs. 7-9).
 
     The same run feeds Figs. 7-9 and the robot (Figs. 10-11); in one app run it is computed once.
+    ``callback``: see :meth:`rcmskill.learning.base.Learner.run` (a run with one is not cached).
     """
 
     def compute():
-        return learn_task(cfg, new_rcm_problem(cfg, learned), seeds(cfg.seed)["new"])
+        problem = new_rcm_problem(cfg, learned)
+        return learn_task(cfg, problem, seeds(cfg.seed)["new"], callback=callback)
 
+    if callback is not None:
+        return compute()
     return Cache(cache).get("new_rcm", _new_rcm_key(cfg), compute, _dump_result, _load_result)
 
 

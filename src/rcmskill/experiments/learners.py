@@ -123,21 +123,27 @@ def checkpoints(settings) -> np.ndarray:
 
 
 def run_learner(
-    cfg, name: str, problem: Problem, task: str, seed: int, snapshots=()
+    cfg, name: str, problem: Problem, task: str, seed: int, snapshots=(), callback=None
 ) -> LearningResult:
     """One learner on one task with one learner seed, to ``learners.budget`` rollouts.
 
     Every learner starts from the task's ``theta0`` with the task's initial exploration
     (``pi2.<task>.noise`` and ``goal_noise``); PI2 keeps the task's own settings (``n_rollouts``,
     ``lam``, ``noise_decay``), the others theirs (``learners.<name>``). The generator is seeded
-    by (seed, task, learner).
+    by (seed, task, learner). ``callback``: see :meth:`rcmskill.learning.base.Learner.run`.
     """
     t = cfg.pi2.new if task == "new_rcm" else cfg.pi2.original
     rng = np.random.default_rng([int(seed), TASKS.index(task), list(LEARNERS).index(name)])
     budget = int(cfg.learners.budget)
     learner = make(name, t if name == "pi2" else getattr(cfg.learners, name))
     return learner.run(
-        problem, budget=budget, noise=t.noise, goal_noise=t.goal_noise, rng=rng, snapshots=snapshots
+        problem,
+        budget=budget,
+        noise=t.noise,
+        goal_noise=t.goal_noise,
+        rng=rng,
+        snapshots=snapshots,
+        callback=callback,
     )
 
 

@@ -7,17 +7,33 @@ would ask is measured (tip tracking, the shaft's distance from the RCM, joint ma
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+from matplotlib.figure import Figure
 
 from .. import figures
+from ..figures._style import NEW_RCM_COLOUR
 from ..learning.result import LearningResult
 from ._common import SKILL_SECTIONS, Learned, Outcome, learn, learn_new_rcm, passage, phantom_of
 from .claims import Claim
 
-__all__ = ["SECTIONS", "execute", "outcome", "run"]
+__all__ = ["SECTIONS", "Unexecuted", "execute", "outcome", "run"]
 
 #: The config sections this experiment reads.
 SECTIONS = (*SKILL_SECTIONS, "pi2", "learner", "robot", "phantom")
+
+
+@dataclass(frozen=True)
+class Unexecuted:
+    """A path the robot cannot execute (out of reach within the joint limits, or missing the
+    port), and why: a measurement like any other, reported as the claims it misses."""
+
+    robot: str
+    reason: str
+
+    def metrics(self) -> dict:
+        return {"executed": 0, "robot_error": self.reason}
 
 
 def execute(cfg, path: np.ndarray):
@@ -25,34 +41,29 @@ def execute(cfg, path: np.ndarray):
 
     Returns
     -------
-    rcmskill.sim.robot.RobotRun
+    rcmskill.sim.robot.RobotRun or Unexecuted
+        The run, or why there is none (the inverse kinematics finds no posture for a sample
+        within the joint limits, or the path misses the port).
     """
     from ..sim import robot  # PyBullet only where the robot is needed
 
-    return robot.run(
-        path, np.asarray(cfg.rcm.new, dtype=float), phantom=phantom_of(cfg), settings=cfg.robot
-    )
+    try:
+        return robot.run(
+            path, np.asarray(cfg.rcm.new, dtype=float), phantom=phantom_of(cfg), settings=cfg.robot
+        )
+    except ValueError as e:
+        return Unexecuted(str(cfg.robot.name), str(e))
 
 
-def outcome(cfg, learned: Learned, learning: LearningResult, arm) -> Outcome:
-    """Figs. 10-11 and the GIF, the recorded arrays, and what a surgeon would ask."""
-    from ..sim import robot
-
-    g = learned.goal
-    width, height = cfg.robot.image
-    shots = robot.key_samples(arm.inserted)
-    images = robot.render(arm, shots, width=width, height=height)
-    frames = np.linspace(0, len(arm.q) - 1, int(cfg.robot.frames)).round().astype(int)
-    movie = robot.render(arm, frames, width=width, height=height)
-    metrics = {
-        "robot": arm.robot,
-        "tool_length_m": arm.tool_length,
-        "rate_hz": arm.rate,
-        **arm.metrics(),
-        **passage(learning.trajectory, cfg.rcm.new, g, prefix="path_"),
-    }
-    c = cfg.claims
-    claims = [
+def _claims(c) -> list[Claim]:
+    return [
+        Claim(
+            "executes",
+            "the robot executes the learned path (every sample within reach and joint limits)",
+            "executed",
+            "==",
+            1,
+        ),
         Claim(
             "tip_tracking",
             "the robot performs the learned puncture (Figs. 10-11): tip RMS",
@@ -76,6 +87,58 @@ def outcome(cfg, learned: Learned, learning: LearningResult, arm) -> Outcome:
         ),
         Claim("within_limits", "the joints stay within their limits", "joint_margin_deg", ">", 0.0),
     ]
+
+
+def _unexecuted(cfg, learned: Learned, learning: LearningResult, arm: Unexecuted) -> Outcome:
+    """Figs. 10-11 as what they cannot show: the planned path and why the robot cannot run it."""
+    import textwrap
+
+    rcm = np.asarray(cfg.rcm.new, dtype=float)
+    path = learning.trajectory
+    figs = {}
+    for name, title in (
+        ("fig10_robot_snapshots", "Fig. 10"),
+        ("fig11_robot_tracking", "Fig. 11"),
+    ):
+        with figures.style():
+            fig = Figure(figsize=(7.0, 4.0))
+            ax = fig.subplots()
+            ax.plot(1e3 * (path[:, 0] - rcm[0]), 1e3 * (path[:, 2] - rcm[2]), color="tab:red")
+            ax.plot(0.0, 0.0, "o", color=NEW_RCM_COLOUR)
+            ax.set_xlabel("x - x_RCM_new (mm)")
+            ax.set_ylabel("z - z_RCM_new (mm)")
+            ax.set_title(f"{title}: the {arm.robot} cannot execute the learned path", fontsize=9)
+            ax.text(
+                0.02, 0.02, "\n".join(textwrap.wrap(arm.reason, 80)), transform=ax.transAxes,
+                fontsize=7, color="tab:red", va="bottom",
+            )  # fmt: skip
+            figs[name] = fig
+    metrics = {"robot": arm.robot, **arm.metrics(), **passage(path, rcm, learned.goal, "path_")}
+    return Outcome("robot_run", figures=figs, metrics=metrics).check(_claims(cfg.claims))
+
+
+def outcome(cfg, learned: Learned, learning: LearningResult, arm) -> Outcome:
+    """Figs. 10-11 and the GIF, the recorded arrays, and what a surgeon would ask (or, for an
+    :class:`Unexecuted` path, why the robot cannot run it, every claim of the robot missed)."""
+    from ..sim import robot
+
+    if isinstance(arm, Unexecuted):
+        return _unexecuted(cfg, learned, learning, arm)
+    g = learned.goal
+    width, height = cfg.robot.image
+    shots = robot.key_samples(arm.inserted)
+    images = robot.render(arm, shots, width=width, height=height)
+    frames = np.linspace(0, len(arm.q) - 1, int(cfg.robot.frames)).round().astype(int)
+    movie = robot.render(arm, frames, width=width, height=height)
+    metrics = {
+        "robot": arm.robot,
+        "tool_length_m": arm.tool_length,
+        "rate_hz": arm.rate,
+        "executed": 1,
+        **arm.metrics(),
+        **passage(learning.trajectory, cfg.rcm.new, g, prefix="path_"),
+    }
+    claims = _claims(cfg.claims)
     data = {
         "tip_planned": arm.tip_planned,
         "tip_executed": arm.tip_executed,

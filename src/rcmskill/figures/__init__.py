@@ -4,7 +4,8 @@ Every function takes arrays (positions in metres, base frame) and returns a
 :class:`matplotlib.figure.Figure`, made without pyplot; plots show millimetres relative to the
 RCM where that reads better, with units on every axis. :func:`save_figure` writes one with the
 code's version in its metadata; :func:`show_in_notebooks` lets IPython show them (a notebook's
-setup calls it; importing this package changes nothing).
+setup calls it; importing this package changes nothing). :func:`interactive` and :func:`scene`
+draw the same data as 3-D views you can turn (plotly).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from .fig10_robot_snapshots import robot_snapshots
 from .fig11_robot_tracking import robot_tracking
 from .fig12_learners import learners
 from .fig13_rcm_map import VERDICT_COLOURS, rcm_map
+from .interactive import interactive, scene
 from .seeds_summary import claims_over_seeds
 
 __all__ = [
@@ -31,6 +33,7 @@ __all__ = [
     "demonstrations_3d",
     "forcing_regression",
     "gmm_basis",
+    "interactive",
     "last_samples",
     "learners",
     "learning_process",
@@ -39,6 +42,7 @@ __all__ = [
     "robot_snapshots",
     "robot_tracking",
     "save_figure",
+    "scene",
     "show_in_notebooks",
     "style",
 ]

@@ -1,0 +1,245 @@
+"""The explore view of notebook ``09_explore``: move the port on the phantom's wall, pick a
+learner, and watch the skill adapt in a 3-D view you can turn.
+
+Widgets (ipywidgets) choose the port (two sliders in the wall's plane, offsets from
+``rcm.original`` within ``rcm_map.extent``: every choice is a valid port), the learner
+(:data:`rcmskill.experiments.explore.LEARNERS`), its budget and the seed; a plotly
+``FigureWidget`` (:func:`rcmskill.figures.scene`) shows the phantom, both ports, the goal, the
+demonstrations, the skill before adaptation, the adapted path and the task's optimum; a panel
+beside it the choice's numbers, and whether the robot executes it; a button draws the arm at a
+few samples of that run, from its own link frames.
+
+Every change is computed by :class:`rcmskill.experiments.explore.Explorer` (the other notebooks'
+functions) in a thread of its own, so that the view stays live: a learner shows its progress,
+and a newer change cancels an older one at the older's next update (the learner's callback
+raises). The path and numbers are drawn first, the robot's verdict when its run is done.
+"""
+
+from __future__ import annotations
+
+import html
+import threading
+import time
+
+import numpy as np
+
+from ..experiments.explore import LEARNERS, Choice, Explorer
+
+__all__ = ["ExploreApp", "app"]
+
+
+class _Stale(Exception):
+    """A newer choice was made: this one's work is dropped."""
+
+
+def _row(label: str, value: str) -> str:
+    return f"<tr><td style='padding-right:1em'>{label}</td><td><b>{value}</b></td></tr>"
+
+
+class ExploreApp:
+    """The widgets, the 3-D view and the computation behind them.
+
+    Parameters
+    ----------
+    cfg : rcmskill.pipeline.config.Config
+        The checked config (``rcm.new`` is where the port starts).
+    learner : str
+        The learner chosen first (``optimum``: no learning, about a second a change).
+    budget : int, optional
+        Exploration rollouts (default: the paper's PI2 budget, ``pi2.new``'s).
+    """
+
+    def __init__(self, cfg, learner: str = "optimum", budget: int | None = None) -> None:
+        import ipywidgets as w
+        import plotly.graph_objects as go
+
+        self.explorer = Explorer(cfg)
+        task = cfg.pi2.new
+        budget = int(task.n_updates) * int(task.n_rollouts) if budget is None else int(budget)
+        ex, ey = (float(v) for v in cfg.rcm_map.extent)
+        start = np.asarray(cfg.rcm.new, dtype=float) - np.asarray(cfg.rcm.original, dtype=float)
+        start = np.clip(start[:2], [-ex, -ey], [ex, ey])
+
+        def slider(label, value, half):
+            return w.FloatSlider(
+                value=float(value), min=-half, max=half, step=0.001, description=label,
+                readout_format=".3f", continuous_update=False, style={"description_width": "8em"},
+            )  # fmt: skip
+
+        self.x = slider("port x - x_RCM (m)", start[0], ex)
+        self.y = slider("port y - y_RCM (m)", start[1], ey)
+        self.learner = w.Dropdown(options=list(LEARNERS), value=learner, description="learner")
+        self.budget = w.BoundedIntText(
+            value=budget, min=100, max=1_000_000, step=1000, description="rollouts"
+        )
+        self.seed = w.BoundedIntText(value=int(cfg.seed), min=0, max=2**31 - 1, description="seed")
+        self.show_robot = w.ToggleButton(value=False, description="show the robot", icon="android")
+        self.progress = w.FloatProgress(value=0.0, min=0.0, max=1.0, description="working")
+        self.status = w.HTML()
+        self.numbers = w.HTML()
+        self.figure = go.FigureWidget(self._scene(None))
+        controls = w.VBox([self.x, self.y, self.learner, self.budget, self.seed, self.show_robot])
+        side = w.VBox([self.progress, self.status, self.numbers], layout={"width": "30em"})
+        self.widget = w.VBox([w.HBox([controls, side]), self.figure])
+        self._generation = 0
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None
+        self.result = None
+        #: Seconds of the last choice: to the drawn path and numbers, and to the robot's verdict.
+        self.timings: dict[str, float] = {}
+        for control in (self.x, self.y, self.learner, self.budget, self.seed):
+            control.observe(lambda change: self.update(), names="value")
+        self.show_robot.observe(lambda change: self._draw_robot(), names="value")
+
+    # -- what the widgets ask for ---------------------------------------------------------
+    def choice(self) -> Choice:
+        """The choice the widgets show."""
+        return Choice(
+            offset=(float(self.x.value), float(self.y.value)),
+            learner=str(self.learner.value),
+            budget=int(self.budget.value),
+            seed=int(self.seed.value),
+        )
+
+    def update(self, wait: bool = False) -> None:
+        """Compute the widgets' choice in a new thread (cancelling the older one's work)."""
+        with self._lock:
+            self._generation += 1
+            generation = self._generation
+        thread = threading.Thread(target=self._work, args=(generation, self.choice()), daemon=True)
+        self._thread = thread
+        thread.start()
+        if wait:
+            thread.join()
+
+    def wait(self, timeout: float | None = None) -> None:
+        """Wait for the latest choice's work (and its robot run) to finish."""
+        if self._thread is not None:
+            self._thread.join(timeout)
+
+    def _current(self, generation: int) -> None:
+        if generation != self._generation:
+            raise _Stale
+
+    def _work(self, generation: int, choice: Choice) -> None:
+        t0 = time.perf_counter()
+        self.progress.value, self.progress.bar_style = 0.0, "info"
+        self.status.value = f"computing {html.escape(choice.learner)}..."
+
+        def callback(update, n_updates, cost):
+            self._current(generation)
+            self.progress.value = update / n_updates
+
+        try:
+            result = self.explorer.compute(choice, callback=callback)
+            self._current(generation)
+            drawn = time.perf_counter() - t0
+            self.result = result
+            self._draw(result)
+            self.status.value = f"{choice.learner}: drawn in {drawn:.1f} s; the robot runs..."
+            self.explorer.execute(result)
+            self._current(generation)
+            self.timings = {"drawn_s": drawn, "robot_s": time.perf_counter() - t0}
+            self._show_numbers(result)
+            self._draw_robot()
+            self.progress.value, self.progress.bar_style = 1.0, "success"
+            self.status.value = (
+                f"{choice.learner}: drawn in {drawn:.1f} s, the robot's verdict in "
+                f"{self.timings['robot_s']:.1f} s"
+            )
+        except _Stale:
+            return
+        except Exception as e:  # noqa: BLE001 - shown, never swallowed
+            if generation == self._generation:
+                self.progress.bar_style = "danger"
+                self.status.value = (
+                    f"<span style='color:#c00'>{html.escape(type(e).__name__)}: "
+                    f"{html.escape(str(e))}</span>"
+                )
+
+    # -- drawing --------------------------------------------------------------------------
+    def _scene(self, result):
+        from ..figures import scene
+
+        e = self.explorer
+        if result is None:
+            port = np.asarray(e.cfg.rcm.new, dtype=float)
+            return scene(phantom=e.phantom, port=port, rcm=e.origin, goal=e.cfg.goal, paths={})
+        learned = e.skill(result.choice.seed)
+        return scene(
+            phantom=e.phantom,
+            port=result.port,
+            rcm=e.origin,
+            goal=learned.goal,
+            demos=learned.demos,
+            paths={
+                "before": result.before,
+                "optimum": result.optimum_path,
+                "adapted": result.path,
+            },
+        )
+
+    def _draw(self, result) -> None:
+        """Put ``result``'s traces into the figure in place (the camera stays)."""
+        new = self._scene(result)
+        with self.figure.batch_update():
+            if len(self.figure.data) != len(new.data):
+                self.figure.data = ()
+                for trace in new.data:
+                    self.figure.add_trace(trace)
+                return
+            for old, trace in zip(self.figure.data, new.data, strict=True):
+                for key in ("x", "y", "z", "i", "j", "k"):
+                    if key in trace and trace[key] is not None:
+                        old[key] = trace[key]
+        self._show_numbers(result)
+
+    def _draw_robot(self) -> None:
+        from ..figures.interactive import arm_segments
+        from ..sim.robot.render import key_samples
+
+        result = self.result
+        robot = next(t for t in self.figure.data if t.name == "robot")
+        run = None if result is None else result.robot
+        if not self.show_robot.value or run is None:
+            robot.x, robot.y, robot.z = [], [], []
+            return
+        lines = arm_segments(run, key_samples(run.inserted, 4))
+        xs, ys, zs = [], [], []
+        for line in lines:
+            xs += [*line[:, 0], None]
+            ys += [*line[:, 1], None]
+            zs += [*line[:, 2], None]
+        with self.figure.batch_update():
+            robot.x, robot.y, robot.z = xs, ys, zs
+
+    def _show_numbers(self, result) -> None:
+        n = result.numbers
+        rows = [
+            _row("port (m)", ", ".join(f"{v:.4f}" for v in result.port)),
+            _row("passage (mm)", f"{n['passage_mm']:.3f}"),
+            _row("goal error (mm)", f"{n['goal_mm']:.3f}"),
+            _row("cost / the task's optimum", f"{n['cost_over_optimum']:.3f}"),
+            _row("largest distance from the broken line (mm)", f"{n['line_distance_max_mm']:.2f}"),
+        ]
+        if "robot" in n:
+            verdict = "executes it" if n["robot"] else "cannot: " + html.escape(n["robot_reason"])
+            rows.append(_row("robot", verdict))
+            if "tip_rms_mm" in n:
+                rows.append(_row("robot tip RMS (mm)", f"{n['tip_rms_mm']:.3f}"))
+                rows.append(_row("shaft from the RCM, largest (mm)", f"{n['shaft_rcm_mm']:.3f}"))
+                rows.append(_row("joint margin (deg)", f"{n['joint_margin_deg']:.1f}"))
+        self.numbers.value = "<table>" + "".join(rows) + "</table>"
+
+    def _ipython_display_(self) -> None:
+        from IPython.display import display
+
+        display(self.widget)
+
+
+def app(cfg, learner: str = "optimum", budget: int | None = None) -> ExploreApp:
+    """The explore view of ``cfg``, its first choice computed (so that a notebook run without a
+    browser, papermill's, holds the view's data too)."""
+    view = ExploreApp(cfg, learner=learner, budget=budget)
+    view.update(wait=True)
+    return view

@@ -1,0 +1,122 @@
+"""The explore view without a browser: the choice's path is the runner's, a newer choice
+cancels an older one, every port is valid, and any results folder can be drawn in 3-D."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from rcmskill.experiments.explore import Choice, Explorer
+from rcmskill.figures import interactive
+from rcmskill.figures.interactive import TRACES
+from rcmskill.pipeline import explore
+from rcmskill.pipeline.config import compose
+from rcmskill.pipeline.validate import check
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return check(compose(["profile=quick"]))
+
+
+@pytest.fixture(scope="module")
+def view(cfg):
+    return explore.app(cfg)
+
+
+def test_every_choice_of_the_sliders_is_a_port_on_the_wall(cfg):
+    e = Explorer(cfg)
+    ex, ey = cfg.rcm_map.extent
+    for dx in (-ex, 0.0, ex):
+        for dy in (-ey, 0.0, ey):
+            port = e.port((dx, dy))
+            e.phantom.check_port(port, "port")  # raises if not a valid port
+            np.testing.assert_allclose(port[:2], np.asarray(cfg.rcm.original)[:2] + (dx, dy))
+    with pytest.raises(ValueError, match="rcm_map.extent"):
+        e.port((ex + 0.01, 0.0))
+
+
+def test_the_first_choice_is_drawn_with_its_numbers(view, cfg):
+    names = [t.name for t in view.figure.data]
+    assert tuple(names[: len(TRACES)]) == TRACES
+    assert names[-3:] == ["before", "optimum", "adapted"]
+    adapted = next(t for t in view.figure.data if t.name == "adapted")
+    np.testing.assert_array_equal(np.asarray(adapted.x[:-1], float), view.result.path[:, 0])
+    n = view.result.numbers
+    assert view.result.choice.learner == "optimum" and n["cost_over_optimum"] == 1.0
+    np.testing.assert_allclose(view.result.port, cfg.rcm.new, atol=1e-4)  # the paper's new port
+    assert n["passage_mm"] < 1.0 and n["robot"] is True, n
+    assert "passage (mm)" in view.numbers.value and "executes it" in view.numbers.value
+    assert "color:#c00" not in view.status.value
+
+
+def test_the_robot_button_draws_the_arm_from_its_link_frames(view):
+    run = view.result.robot
+    view.show_robot.value = True
+    robot = next(t for t in view.figure.data if t.name == "robot")
+    xs = [x for x in robot.x if x is not None]
+    n_links = run.link_poses.shape[1]
+    assert len(xs) == 4 * (n_links + 2)  # four samples: base, every link frame, the tip
+    first = np.asarray(robot.x[1 : n_links + 1], float)
+    assert np.isin(np.round(first, 12), np.round(run.link_poses[:, :, 0], 12)).all()
+    view.show_robot.value = False
+    assert len(next(t for t in view.figure.data if t.name == "robot").x) == 0
+
+
+def test_a_newer_choice_cancels_the_older_one_at_its_next_update(view):
+    view.learner.value = "pi2"  # the paper's PI2: seconds of learning
+    older = view._thread
+    time.sleep(0.5)
+    view.x.value = 0.01  # a newer choice while it learns
+    older.join(timeout=10)
+    assert not older.is_alive()  # stopped at its next update, not at its end
+    view.wait()
+    assert view.result.choice.offset[0] == 0.01 and view.result.choice.learner == "pi2"
+
+
+@pytest.mark.slow
+def test_the_views_pi2_path_is_the_runners_for_the_same_port(tmp_path, cfg):
+    """``python -m rcmskill.run pi2_new_rcm rcm.new=PORT`` learns the path the explore view
+    draws for that port with ``pi2`` at its budget."""
+    e = Explorer(cfg)
+    task = cfg.pi2.new
+    choice = Choice((0.03, -0.02), "pi2", int(task.n_updates) * int(task.n_rollouts), 0)
+    drawn = e.compute(choice)
+    port = "[" + ",".join(repr(float(v)) for v in drawn.port) + "]"
+    subprocess.run(
+        [
+            sys.executable, "-m", "rcmskill.run", "pi2_new_rcm", "profile=quick",
+            f"rcm.new={port}", "paths.results=r", "allow_failed_claims=true",
+        ],
+        check=True, capture_output=True, cwd=tmp_path,
+    )  # fmt: skip
+    with np.load(tmp_path / "r" / "data" / "pi2_new_rcm.npz") as z:
+        np.testing.assert_array_equal(drawn.path, z["final_trajectory"])
+    metrics = json.loads((tmp_path / "r" / "metrics.json").read_text())["pi2_new_rcm"]
+    assert drawn.numbers["passage_mm"] == pytest.approx(metrics["rcm_passage_mm"], rel=1e-12)
+    assert drawn.numbers["cost_over_optimum"] == pytest.approx(
+        metrics["cost_over_optimum"], rel=1e-9
+    )
+
+
+def test_any_results_folder_is_drawn_in_3d_and_a_missing_one_is_named(tmp_path, cfg):
+    folder = tmp_path / "r"
+    (folder / "data").mkdir(parents=True)
+    path = np.linspace([-0.44, 0.43, 0.39], list(cfg.goal), 1000)
+    np.savez(folder / "data" / "pi2_new_rcm.npz", final_trajectory=path, means=path[None])
+    plain = {"rcm": {"original": list(cfg.rcm.original), "new": list(cfg.rcm.new)}}
+    (folder / "config.yaml").write_text(yaml.safe_dump({**plain, "goal": list(cfg.goal)}))
+    fig = interactive(folder, "pi2_new_rcm")
+    by_name = {t.name: t for t in fig.data}
+    np.testing.assert_array_equal(np.asarray(by_name["final_trajectory"].z[:-1], float), path[:, 2])
+    assert len(by_name["phantom"].x) == 64 and len(by_name["new port"].x) == 1
+    with pytest.raises(ValueError, match="run the notebook demonstrations"):
+        interactive(folder, "demonstrations")
+    with pytest.raises(ValueError, match="no paths to draw"):
+        interactive(folder, "gmm_basis")
