@@ -42,6 +42,7 @@ def test_every_choice_of_the_sliders_is_a_port_on_the_wall(cfg):
         e.port((ex + 0.01, 0.0))
 
 
+@pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
 def test_the_first_choice_is_drawn_with_its_numbers(view, cfg):
     names = [t.name for t in view.figure.data]
     assert tuple(names[: len(TRACES)]) == TRACES
@@ -56,6 +57,7 @@ def test_the_first_choice_is_drawn_with_its_numbers(view, cfg):
     assert "color:#c00" not in view.status.value
 
 
+@pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
 def test_the_robot_button_draws_the_arm_from_its_link_frames(view):
     run = view.result.robot
     view.show_robot.value = True
@@ -69,6 +71,7 @@ def test_the_robot_button_draws_the_arm_from_its_link_frames(view):
     assert len(next(t for t in view.figure.data if t.name == "robot").x) == 0
 
 
+@pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
 def test_a_newer_choice_cancels_the_older_one_at_its_next_update(view):
     view.learner.value = "pi2"  # the paper's PI2: seconds of learning
     older = view._thread

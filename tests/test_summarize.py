@@ -116,3 +116,17 @@ def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
     assert min(fig6["final_passage_mm"].values()) < fig6["threshold_mm"]
     for stem in ("eq2_seed101", "fig6_seed107"):
         assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
+
+
+def test_a_run_without_a_claims_value_is_its_worst_and_counts_as_missed():
+    """A seed whose robot could not run has no ``tip_rms_mm``: it misses the claim, and the
+    statistics say which seed and that it has no value (not a worst taken from the others)."""
+    claim = {"metric": "tip_rms_mm", "op": "<=", "threshold": 1.0}
+    runs = [
+        {"seed": 1, "metrics": {"robot_run": {"tip_rms_mm": 0.02,
+                                              "claims": {"t": {**claim, "passed": True}}}}},
+        {"seed": 2, "metrics": {"robot_run": {"claims": {"t": {**claim, "passed": False}}}}},
+    ]  # fmt: skip
+    row = next(r for r in summarize.summarize(runs) if r["metric"] == "tip_rms_mm")
+    assert row["n"] == 2 and row["n_missed"] == 1 and row["worst_seed"] == 2
+    assert row["worst"] != row["worst"]  # NaN: no value

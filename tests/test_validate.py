@@ -185,6 +185,7 @@ def _leaves(d: dict, prefix: str = ""):
             yield f"{prefix}{k}"
 
 
+@pytest.mark.slow  # 150 keys x 5 probes, about 10 s
 @pytest.mark.parametrize("value", PROBES)
 def test_every_key_refused_names_itself(value):
     """Every key of the config, with each probe: refused naming the key, or a value the run

@@ -824,18 +824,21 @@ def _descend(f, lo, hi, start, values, prefer=None, max_evals=200, max_jump=16):
     At the best step ``b`` so far: when neither neighbour is known, the one ``prefer(b)``
     (+1 or -1) names is evaluated first; when one is known, the other, unless the best and
     the two nearest known steps on the far side fit a convex parabola whose vertex lies
-    further on (then a jump there, at most ``max_jump`` steps: the missing neighbour follows
-    if the jump lands higher). Stops when both neighbours of the best step are evaluated and
-    none is lower: ``b`` is then a local minimum on the integers.
+    further on (then a jump there, at most ``max_jump`` steps, twice that after a jump that
+    landed lower, and so on: a long slope is crossed in a few jumps; the missing neighbour
+    follows if the jump lands higher). Stops when both neighbours of the best step are
+    evaluated and none is lower: ``b`` is then a local minimum on the integers.
     """
     for t in start:
         if lo <= t <= hi and t not in values:
             values[t] = f(t)
+    streak = 0  # jumps in a row that landed lower
     while len(values) < max_evals:
         b = min(values, key=values.get)
         missing = [x for x in (b - 1, b + 1) if lo <= x <= hi and x not in values]
         if not missing:
             return values
+        jumped = False
         if len(missing) == 2:
             d = prefer(b) if prefer is not None else -1
             t = b + d
@@ -850,11 +853,13 @@ def _descend(f, lo, hi, start, values, prefer=None, max_evals=200, max_jump=16):
                 # convex (positive curvature) and the vertex beyond b on the open side
                 curv = (fc - fb) / (pts[2] - pts[1]) - (fb - fa) / (pts[1] - pts[0])
                 if v is not None and np.isfinite(v) and curv > 0 and (v - b) * d > 1.5:
-                    jump = int(min(round(abs(v - b)), max_jump))
+                    jump = int(min(round(abs(v - b)), max_jump * 2**streak))
                     cand = b + d * jump
                     if lo <= cand <= hi and cand not in values:
-                        t = cand
+                        t, jumped = cand, True
         values[t] = f(t)
+        if jumped:  # the steps between jumps (a neighbour's) leave the streak as it is
+            streak = streak + 1 if values[t] < values[b] else 0
     raise RuntimeError(f"the search over t* did not settle in {max_evals} solves")
 
 

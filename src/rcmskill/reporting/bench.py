@@ -433,6 +433,48 @@ def _reproduce_rows(jobs: int = 2, repeats: int = 3) -> list[dict]:
     ]
 
 
+#: The explore view's target (s): one change of the port, with the optimum.
+EXPLORE_TARGET = 2.0
+
+
+def _explore_rows(grid: int = 3) -> list[dict]:
+    """The explore view's computation of one port change (the optimum of a port not seen
+    before, then the robot's run), over a ``grid`` x ``grid`` of ports over ``rcm_map.extent``
+    (the skill learned first, as the view does once)."""
+    import dataclasses
+
+    from ..experiments.explore import Choice, Explorer
+    from ..pipeline.config import compose
+    from ..pipeline.validate import check
+
+    cfg = check(compose([]))
+    cfg = dataclasses.replace(cfg, rcm_map=dataclasses.replace(cfg.rcm_map, grid=[grid, grid]))
+    explorer = Explorer(cfg)
+    explorer.skill(int(cfg.seed))
+    (ex, ey) = cfg.rcm_map.extent
+    drawn, robot = [], []
+    for dx in np.linspace(-ex, ex, grid):
+        for dy in np.linspace(-ey, ey, grid):
+            t0 = time.perf_counter()
+            result = explorer.compute(Choice((float(dx), float(dy))))
+            drawn.append(time.perf_counter() - t0)
+            explorer.execute(result)
+            robot.append(time.perf_counter() - t0)
+    what = (
+        f"09_explore, one change of the port with the optimum: the path and numbers drawn, "
+        f"the largest over {grid * grid} ports of rcm_map.extent (median {np.median(drawn):.2f} s)"
+    )
+    return [
+        _row("explore_change", what, max(drawn), max_s=EXPLORE_TARGET),
+        _row(
+            "explore_change_robot",
+            f"the same, until the robot's verdict (median {np.median(robot):.2f} s)",
+            max(robot),
+            max_s=EXPLORE_TARGET,
+        ),
+    ]
+
+
 #: The whole reproduction's targets (s): the command, and the notebooks that set its length.
 REPRODUCE_ALL_TARGETS = {"all": 120.0, "learners": 60.0, "rcm_map": 60.0}
 
@@ -505,8 +547,8 @@ def _test_rows() -> list[dict]:
 
 
 def run(repeats: int = 15, only: tuple[str, ...] = ()) -> list[dict]:
-    """Measure every row (or the groups ``only``: dmp, gmr, pi2, robot, optimum, learners,
-    reproduce, reproduce_all, tests)."""
+    """Measure every row (or the groups ``only``: dmp, gmr, pi2, robot, optimum, explore,
+    learners, reproduce, reproduce_all, tests)."""
     with threadpool_limits(limits=1, user_api="blas"):
         skill = learn_skill(demos.synthesize(seed=0), goal=GOAL, seed=0)
         groups = {
@@ -515,6 +557,7 @@ def run(repeats: int = 15, only: tuple[str, ...] = ()) -> list[dict]:
             "pi2": lambda: _pi2_rows(repeats, skill),
             "robot": lambda: _robot_rows(repeats, skill),
             "optimum": lambda: _optimum_rows(repeats),
+            "explore": _explore_rows,
             "learners": lambda: _learner_rows(repeats, skill),
             "reproduce": _reproduce_rows,
             "reproduce_all": lambda: _reproduce_all_rows(repeats=max(1, repeats // 5)),
@@ -557,7 +600,7 @@ def main(argv=None) -> None:
         "--only",
         nargs="*",
         default=(),
-        help="groups: dmp gmr pi2 robot optimum learners reproduce reproduce_all tests",
+        help="groups: dmp gmr pi2 robot optimum explore learners reproduce reproduce_all tests",
     )
     args = parser.parse_args(argv)
     rows = run(args.repeats, tuple(args.only))

@@ -90,17 +90,25 @@ def summarize(runs: list[dict]) -> list[dict]:
                 "max": float(v.max()),
             }
             worst = int(np.argmax(v))
+            row["worst"], row["worst_seed"] = float(v[worst]), seeds[worst]
             if metric in claims:
                 name, op, threshold = claims[metric]
                 if op in (">=", ">"):
                     worst = int(np.argmin(v))
+                elif op == "==":
+                    worst = int(np.argmax(np.abs(v - float(threshold))))
+                row["worst"], row["worst_seed"] = float(v[worst]), seeds[worst]
                 passed = [
                     e["claims"][name]["passed"]
                     for _, e in entries
                     if name in (e.get("claims") or {})
                 ]
                 row.update(claim=name, op=op, threshold=threshold, n_missed=passed.count(False))
-            row["worst"], row["worst_seed"] = float(v[worst]), seeds[worst]
+                row["n"] = len(passed)
+                # a run that has no value misses the claim: it is the worst (a NaN, shown "-")
+                lacking = [s for s, value in pairs if not isinstance(value, int | float)]
+                if lacking:
+                    row["worst"], row["worst_seed"] = math.nan, lacking[0]
             rows.append(row)
     return rows
 
@@ -242,8 +250,9 @@ def main(argv=None) -> int:
     missed = [r for r in rows if r.get("n_missed")]
     print(f"{len(rows)} metrics summarised into {args.out or args.folder}")
     for r in missed:
+        worst = "no value" if math.isnan(r["worst"]) else f"{r['worst']:.4g}"
         print(
             f"MISSED on {r['n_missed']}/{r['n']} seeds: {r['notebook']}: {r['metric']} {r['op']} "
-            f"{r['threshold']:g} (worst {r['worst']:.4g}, seed {r['worst_seed']})"
+            f"{r['threshold']:g} (worst {worst}, seed {r['worst_seed']})"
         )
     return 0
