@@ -67,8 +67,28 @@ def test_the_robot_button_draws_the_arm_from_its_link_frames(view):
     assert len(xs) == 4 * (n_links + 2)  # four samples: base, every link frame, the tip
     first = np.asarray(robot.x[1 : n_links + 1], float)
     assert np.isin(np.round(first, 12), np.round(run.link_poses[:, :, 0], 12)).all()
+    scene = view.figure.layout.scene
+    for axis in (scene.xaxis, scene.yaxis, scene.zaxis):  # the view takes in the arm's base
+        assert axis.range[0] <= 0.0 <= axis.range[1]
     view.show_robot.value = False
     assert len(next(t for t in view.figure.data if t.name == "robot").x) == 0
+    assert not scene.xaxis.range[0] <= 0.0 <= scene.xaxis.range[1]  # back to the paths
+
+
+def test_a_scene_opens_on_what_it_draws_but_the_phantom():
+    from rcmskill.figures import scene
+    from rcmskill.sim.phantom import Phantom
+
+    rcm = np.array([-0.4, 0.43, 0.25])
+    path = rcm + np.linspace(0.0, 1.0, 50)[:, None] * [0.02, 0.0, 0.1]
+    fig = scene(phantom=Phantom(rcm), rcm=rcm, paths={"a": path})
+    ranges = np.array([fig.layout.scene[f"{a}axis"].range for a in "xyz"])
+    lo, hi = path.min(0), path.max(0)
+    assert (ranges[:, 0] < lo).all() and (ranges[:, 1] > hi).all()
+    pad = 0.15 * (hi - lo).max()  # a margin of the longest side, not the phantom's box
+    np.testing.assert_allclose(ranges, np.c_[lo - pad, hi + pad])
+    ratio = fig.layout.scene.aspectratio
+    np.testing.assert_allclose([ratio.x, ratio.y, ratio.z], (hi - lo + 2 * pad) / 0.1 / 1.3)
 
 
 @pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run

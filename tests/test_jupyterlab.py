@@ -62,7 +62,12 @@ def lab(tmp_path):
         "JUPYTER_CONFIG_DIR": str(tmp_path / ".jupyter"),
         "JUPYTER_RUNTIME_DIR": str(tmp_path / ".runtime"),
         "JUPYTER_DATA_DIR": str(tmp_path / ".data"),
+        "JUPYTERLAB_SETTINGS_DIR": str(tmp_path / ".settings"),
     }
+    # a fresh user's settings, less the first-run question about Jupyter's news
+    news = tmp_path / ".settings" / "@jupyterlab" / "apputils-extension"
+    news.mkdir(parents=True)
+    (news / "notification.jupyterlab-settings").write_text('{"fetchNews": "false"}\n')
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         env.pop(var, None)  # JupyterLab as a user starts it: BLAS free to use both cores
     server = subprocess.Popen(
@@ -280,6 +285,11 @@ def test_the_explore_view_redraws_when_the_port_slider_moves(lab):
         )  # fmt: skip
         assert "Error" not in moved["numbers"], moved["numbers"]
         assert not client.errors()
+        b.execute_script(  # the view as the user scrolled to it: controls, numbers, 3-D view
+            "document.querySelector('.js-plotly-plot').closest('.widget-hbox')"
+            ".scrollIntoView({block: 'start'});"
+        )
+        time.sleep(1.0)
         client.screenshot("explore.png")
     finally:
         client.quit()

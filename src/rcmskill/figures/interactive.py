@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["TRACES", "arm_segments", "interactive", "scene"]
+__all__ = ["TRACES", "arm_segments", "axes", "focus", "interactive", "scene"]
 
 #: The traces every scene has, in this order (empty where there is nothing to draw).
 TRACES = ("phantom", "demonstrations", "P_RCM (incision)", "new port", "goal", "robot")
@@ -54,6 +54,24 @@ def arm_segments(run, samples) -> list[np.ndarray]:
     return out
 
 
+def focus(*points, margin: float = 0.15) -> tuple[np.ndarray, np.ndarray]:
+    """The box around ``points`` (arrays whose last axis is x, y, z), widened on every side by
+    ``margin`` times its longest side: ``(lo, hi)``, each shape (3,)."""
+    xyz = np.concatenate([np.asarray(p, dtype=float).reshape(-1, 3) for p in points])
+    lo, hi = xyz.min(axis=0), xyz.max(axis=0)
+    pad = margin * max(float((hi - lo).max()), 1e-3)
+    return lo - pad, hi + pad
+
+
+def axes(lo, hi) -> dict:
+    """A plotly scene's axis ranges ``lo``-``hi`` (each shape (3,)) at true scale."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    side = hi - lo
+    out = {f"{a}axis_range": [float(lo[i]), float(hi[i])] for i, a in enumerate("xyz")}
+    ratio = {a: float(side[i] / side.max()) for i, a in enumerate("xyz")}
+    return {**out, "aspectmode": "manual", "aspectratio": ratio}
+
+
 def _phantom(phantom, port) -> dict:
     boxes = phantom.boxes(port)
     corners = boxes.corners().reshape(-1, 3)
@@ -77,6 +95,7 @@ def scene(
     demos=None,
     paths: dict | None = None,
     arm=None,
+    bounds=None,
     title: str = "",
 ):
     """A rotatable 3-D figure of a scene (plotly).
@@ -92,6 +111,9 @@ def scene(
         Named paths, each (n_steps, 3) or a set (n, n_steps, 3); one trace each.
     arm : list of ndarray, optional
         Polylines of the arm (:func:`arm_segments`).
+    bounds : tuple of array_like, optional
+        The axes' ranges ``(lo, hi)``, each shape (3,): what the view shows at first (the
+        phantom is cut there). Default: everything drawn but the phantom (:func:`bounds`).
     title : str
 
     Returns
@@ -140,11 +162,15 @@ def scene(
                 **dict(zip("xyz", _lines(many), strict=True)), mode="lines", name=name, line=line
             )
         )
+    if bounds is None:
+        drawn = [*(paths or {}).values(), *(arm or ())]
+        drawn += [p for p in (demos, rcm, port, goal) if p is not None]
+        bounds = focus(*drawn) if drawn else None
     fig = go.Figure(traces)
     fig.update_layout(
         title=title,
         scene={
-            "aspectmode": "data",
+            **(axes(*bounds) if bounds is not None else {"aspectmode": "data"}),
             "xaxis_title": "x (m)",
             "yaxis_title": "y (m)",
             "zaxis_title": "z (m)",

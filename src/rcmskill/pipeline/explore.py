@@ -63,11 +63,14 @@ class ExploreApp:
         def slider(label, value, half):
             return w.FloatSlider(
                 value=float(value), min=-half, max=half, step=0.001, description=label,
-                readout_format=".3f", continuous_update=False, style={"description_width": "8em"},
+                readout_format=".3f", continuous_update=False, style={"description_width": "6em"},
             )  # fmt: skip
 
-        self.x = slider("port x - x_RCM (m)", start[0], ex)
-        self.y = slider("port y - y_RCM (m)", start[1], ey)
+        self.x = slider("port Δx (m)", start[0], ex)
+        self.y = slider("port Δy (m)", start[1], ey)
+        self.x.description_tooltip = self.y.description_tooltip = (
+            "the new port's offset from rcm.original in the upper wall's plane"
+        )
         self.learner = w.Dropdown(options=list(LEARNERS), value=learner, description="learner")
         self.budget = w.BoundedIntText(
             value=budget, min=100, max=1_000_000, step=1000, description="rollouts"
@@ -77,10 +80,18 @@ class ExploreApp:
         self.progress = w.FloatProgress(value=0.0, min=0.0, max=1.0, description="working")
         self.status = w.HTML()
         self.numbers = w.HTML()
+        # The view's box: every port the sliders reach, the goal (and, once known, the paths).
+        corners = [self.explorer.port((sx * ex, sy * ey)) for sx in (-1, 1) for sy in (-1, 1)]
+        self._reach = [np.asarray(corners), np.asarray(cfg.goal, dtype=float)]
         self.figure = go.FigureWidget(self._scene(None))
-        controls = w.VBox([self.x, self.y, self.learner, self.budget, self.seed, self.show_robot])
-        side = w.VBox([self.progress, self.status, self.numbers], layout={"width": "30em"})
-        self.widget = w.VBox([w.HBox([controls, side]), self.figure])
+        self.figure.update_layout(width=600, height=600)
+        side = w.VBox(
+            [self.x, self.y, self.learner, self.budget, self.seed, self.show_robot,
+             self.progress, self.status, self.numbers],
+            layout={"width": "27em", "flex": "0 0 auto"},
+        )  # fmt: skip
+        view = w.Box([self.figure], layout={"flex": "1 1 auto", "min_width": "24em"})
+        self.widget = w.HBox([side, view])
         self._generation = 0
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None
@@ -159,14 +170,21 @@ class ExploreApp:
 
     # -- drawing --------------------------------------------------------------------------
     def _scene(self, result):
-        from ..figures import scene
+        from ..figures.interactive import focus, scene
 
         e = self.explorer
         if result is None:
             port = np.asarray(e.cfg.rcm.new, dtype=float)
-            return scene(phantom=e.phantom, port=port, rcm=e.origin, goal=e.cfg.goal, paths={})
+            return scene(
+                phantom=e.phantom, port=port, rcm=e.origin, goal=e.cfg.goal, paths={},
+                bounds=focus(*self._reach, e.origin),
+            )  # fmt: skip
         learned = e.skill(result.choice.seed)
+        drawn = [*self._reach, learned.demos, result.before, result.path]
+        if self.show_robot.value and result.robot is not None:
+            drawn.append(np.zeros(3))  # the arm from its base
         return scene(
+            bounds=focus(*drawn),
             phantom=e.phantom,
             port=result.port,
             rcm=e.origin,
@@ -187,31 +205,35 @@ class ExploreApp:
                 self.figure.data = ()
                 for trace in new.data:
                     self.figure.add_trace(trace)
-                return
-            for old, trace in zip(self.figure.data, new.data, strict=True):
-                for key in ("x", "y", "z", "i", "j", "k"):
-                    if key in trace and trace[key] is not None:
-                        old[key] = trace[key]
+            else:
+                for old, trace in zip(self.figure.data, new.data, strict=True):
+                    for key in ("x", "y", "z", "i", "j", "k"):
+                        if key in trace and trace[key] is not None:
+                            old[key] = trace[key]
+            self._frame(new)
         self._show_numbers(result)
 
     def _draw_robot(self) -> None:
-        from ..figures.interactive import arm_segments
+        from ..figures.interactive import _lines, arm_segments
         from ..sim.robot.render import key_samples
 
         result = self.result
         robot = next(t for t in self.figure.data if t.name == "robot")
         run = None if result is None else result.robot
-        if not self.show_robot.value or run is None:
-            robot.x, robot.y, robot.z = [], [], []
-            return
-        lines = arm_segments(run, key_samples(run.inserted, 4))
-        xs, ys, zs = [], [], []
-        for line in lines:
-            xs += [*line[:, 0], None]
-            ys += [*line[:, 1], None]
-            zs += [*line[:, 2], None]
+        shown = self.show_robot.value and run is not None
+        xs, ys, zs = _lines(arm_segments(run, key_samples(run.inserted, 4)) if shown else ())
         with self.figure.batch_update():
             robot.x, robot.y, robot.z = xs, ys, zs
+            if result is not None:
+                self._frame(self._scene(result))
+
+    def _frame(self, new) -> None:
+        """Take ``new``'s axis ranges where they differ (a turned camera stays)."""
+        for axis in ("xaxis", "yaxis", "zaxis"):
+            if self.figure.layout.scene[axis].range != new.layout.scene[axis].range:
+                self.figure.layout.scene[axis].range = new.layout.scene[axis].range
+        if self.figure.layout.scene.aspectratio != new.layout.scene.aspectratio:
+            self.figure.layout.scene.aspectratio = new.layout.scene.aspectratio
 
     def _show_numbers(self, result) -> None:
         n = result.numbers
