@@ -1,5 +1,4 @@
 demos:
-  kind: synthetic
   n_demos: 7
   n_samples: 1000
   start_above_rcm:
@@ -23,6 +22,7 @@ demos:
   - 0.3
   balanced: true
   rate: 1000.0
+  kind: synthetic
 dmp:
   n_basis: 30
   width: 2.0
@@ -42,18 +42,18 @@ gmm:
   start_blend: 100
 pi2:
   control_weight: 1.0
-  n_reuse: 0
   fix_start: true
   eta1: 1000000.0
   eta2: 1000.0
   eta3: 10000000000.0
   sample_time: 0.001
   original:
-    n_updates: 600
     n_rollouts: 10
     lam: 10.0
-    noise: 0.003
     noise_decay: 0.995
+    n_reuse: 0
+    n_updates: 600
+    noise: 0.003
     learn_goal: true
     goal_noise: 0.0003
     disturbance: 0.005
@@ -66,23 +66,24 @@ pi2:
     - 100
     - -1
   new:
-    n_updates: 600
     n_rollouts: 40
     lam: 3.0
-    noise: 0.02
     noise_decay: 0.993
+    n_reuse: 0
+    n_updates: 600
+    noise: 0.02
     learn_goal: false
     goal_noise: 0.0003
     rcm_cost: via
     line: via_rcm
     terminal_weight: 10000000000.0
-    compare_per_step: true
     snapshots:
     - 0
     - 10
     - 30
     - 100
     - -1
+    compare_per_step: true
 robot:
   name: lwr4plus
   tool_length: 0.25
@@ -134,6 +135,10 @@ goal:
 - 0.1629
 start: null
 reproduction:
+  stiffness_scale: 5.0e-08
+  k_max: 0.05
+  k_p: 0.001
+  stiffness: conditional
   'n': 20
   readings:
   - eq2
@@ -141,9 +146,6 @@ reproduction:
   box_scales:
   - 1.0
   - 2.0
-  stiffness_scale: 5.0e-08
-  k_max: 0.05
-  k_p: 0.001
 learner:
   name: pi2
 learners:
@@ -170,9 +172,7 @@ learners:
   target_ratio: 2.0
   n_jobs: 2
   pibb:
-    name: pibb
     n_rollouts: 20
-    h: 3.0
     covariance: adapt
     decay: 0.99
     structure: diagonal
@@ -180,10 +180,9 @@ learners:
     min_std: 0.03
     max_std: 3.0
     mirrored: true
+    h: 3.0
   pi2_cma:
-    name: pi2_cma
     n_rollouts: 10
-    lam: 3.0
     covariance: adapt
     decay: 0.99
     structure: diagonal
@@ -191,8 +190,8 @@ learners:
     min_std: 0.01
     max_std: 3.0
     mirrored: true
+    lam: 3.0
   cma_es:
-    name: cma_es
     popsize: 20
     sigma0: 0.3
     diagonal: 0

@@ -19,6 +19,9 @@ from rcmskill.pipeline import results
 from rcmskill.pipeline.config import compose
 from rcmskill.pipeline.export import write_skill
 
+# the module's fixtures are computed once, on one worker (xdist)
+pytestmark = pytest.mark.xdist_group("export")
+
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):

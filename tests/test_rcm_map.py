@@ -21,6 +21,9 @@ from rcmskill.pipeline import results
 from rcmskill.pipeline.config import Config, compose
 from rcmskill.reporting.assemble_map import assemble
 
+# the module's fixtures are computed once, on one worker (xdist)
+pytestmark = pytest.mark.xdist_group("rcm_map")
+
 rcm_map_outcome, rcm_map, check_rcm_map = experiment.outcome, experiment.run, experiment.check
 rcm_port = port_experiment.run
 

@@ -97,7 +97,8 @@ def test_the_readme_blocks_show_seed_zero_beside_the_sweep(tmp_path):
 def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
     """``python -m rcmskill.reporting.outliers``: the marginal stiffness misses seed 101's RCM,
     the conditional one passes it; seed 107's Fig. 6 miss is a learning residual (the task's
-    optimum passes, another exploration stream passes)."""
+    optimum passes, another exploration stream passes); seed 117's DMP misses by the GMR's
+    error; seed 136's path takes the wrist to its limit."""
     import json
 
     from rcmskill.reporting import outliers
@@ -114,7 +115,14 @@ def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
     fig6 = n["fig6_seed107"]
     assert fig6["final_passage_mm"]["project"] > fig6["threshold_mm"] > fig6["optimum_passage_mm"]
     assert min(fig6["final_passage_mm"].values()) < fig6["threshold_mm"]
-    for stem in ("eq2_seed101", "fig6_seed107"):
+    gmr = n["gmr_seed117"]  # the millimetre comes in at the regression, not before
+    stages = list(gmr["passage_mm"].values())
+    assert max(stages[:3]) < gmr["threshold_mm"] < stages[3]
+    assert gmr["passage_by_components_mm"]["10"] == stages[3]
+    robot = n["robot_seed136"]  # a joint at its limit before the insertion, not the learning
+    assert robot["failed_sample"] == 295 and not robot["inserted"]
+    assert robot["tightest_margin_deg"] < 0.1 and "out of reach" in robot["fresh_posture"]
+    for stem in ("eq2_seed101", "fig6_seed107", "gmr_seed117", "robot_seed136"):
         assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
 
 

@@ -74,7 +74,13 @@ from .costs import (
     TerminalGoal,
     ViaPoint,
 )
-from .optimum import TERMS, Optimum, _parabola_vertex
+from .optimum import (
+    Optimum,
+    _begin,
+    _finish,
+    _parabola_vertex,
+    _unscanned,
+)
 from .problem import Problem
 
 __all__ = ["Optimum", "solve"]
@@ -360,42 +366,13 @@ def solve(
     max_reassign: int = 10,
     solver_options: dict | None = None,
 ) -> Optimum:
-    """The optimum of ``problem``'s cost over its parameters, keeping its constraints.
+    """The optimum of ``problem``'s cost, by cvxpy: the reference of
+    :func:`rcmskill.learning.optimum.solve`, with its arguments, result and errors.
 
-    Parameters
-    ----------
-    problem : Problem
-        The task: its cost (terms of :mod:`rcmskill.learning.costs`), its parameters ``theta`` and
-        constraints ``A theta = b``.
-    passage_step : int, optional
-        Solve at this ``t*`` only (no scan); for a cost with a via point or a broken line.
-    n_coarse : int
-        Steps of the coarse grid of ``t*``, evenly inside ``0..n_steps - 1``, before the
-        refinement. The refinement finds the best step of the basin of the best coarse step;
-        the coarse grid's values (in ``scan_costs``) show whether there is another basin.
-    max_reassign : int
-        Rounds of re-assignment at each ``t*`` for a broken line: each step is measured to
-        the segment it is nearer (as the task's cost does) and the convex problem re-solved
-        while that lowers its value (:meth:`_Model.evaluate`); 0 keeps the split at ``t*``.
-    solver_options : dict, optional
-        Keyword arguments of ``cvxpy.Problem.solve`` for Clarabel, over
-        :data:`SOLVER_DEFAULTS`.
-
-    Returns
-    -------
-    Optimum
-        ``cost`` is ``problem.costs(theta)``, the project's own cost at the returned
-        parameters; ``convex_cost`` the convex objective there, an upper bound of it that is
-        tight when the path passes the via point at a sample and every step is measured to
-        its nearer segment (module docstring). On the paper's tasks the two agree to 2e-9.
-
-    Raises
-    ------
-    ValueError
-        For a cost term this module cannot write as a cone (named), more than one
-        ViaPoint without a step, inconsistent constraints, or settings out of range.
-    RuntimeError
-        When Clarabel fails on one of the convex problems (the ``t*`` and status named).
+    It differs in two ways: ``solver_options`` are keyword arguments of
+    ``cvxpy.Problem.solve`` for Clarabel (over :data:`SOLVER_DEFAULTS`), and the scan over
+    ``t*`` refines every coarse step's basin by golden-section bracketing (:func:`_search`)
+    rather than walking from the best one. On the paper's tasks the two agree to 2e-9.
 
     Examples
     --------
@@ -404,83 +381,27 @@ def solve(
     (1440838.87..., 498, 11)
     """
     start = time.perf_counter()
-    if not isinstance(problem, Problem):
-        raise ValueError(
-            f"problem must be a rcmskill.learning.problem.Problem, got {type(problem)!r}"
-        )
-    for term in problem.cost.terms:
-        if not isinstance(term, TERMS):
-            raise ValueError(
-                f"cost term {type(term).__name__} is not one the optimum can write as a "
-                f"cone; known: {', '.join(t.__name__ for t in TERMS)}"
-            )
-    if not (isinstance(n_coarse, (int, np.integer)) and n_coarse >= 1):
-        raise ValueError(f"n_coarse must be an integer >= 1, got {n_coarse!r}")
-    if not (isinstance(max_reassign, (int, np.integer)) and max_reassign >= 0):
-        raise ValueError(f"max_reassign must be an integer >= 0, got {max_reassign!r}")
-    model = _Model(problem, dict(solver_options or {}))
+    model, solutions, evaluate = _begin(
+        _Model, problem, passage_step, n_coarse, max_reassign, solver_options
+    )
     n_steps = model.n_steps
-    if passage_step is not None:
-        if not model.scanned:
-            raise ValueError(
-                "passage_step given, but the cost has no ViaPoint without a step and no "
-                "broken LineDistance"
-            )
-        if not (isinstance(passage_step, (int, np.integer)) and 0 <= passage_step < n_steps):
-            raise ValueError(f"passage_step={passage_step!r} is outside 0..{n_steps - 1}")
 
-    solutions: dict = {}
-
-    def evaluate(t):
-        solutions[t] = model.evaluate(t, max_reassign)
-        return solutions[t][2]
-
-    if not model.scanned:
-        evaluate(None)
-        best, steps = None, np.array([-1])
-    elif passage_step is not None:
-        best = int(passage_step)
-        evaluate(best)
-        steps = np.array([best])
+    fixed = _unscanned(model, passage_step, evaluate)
+    if fixed is not None:
+        best, steps = fixed
     else:
         grid = np.linspace(0, n_steps - 1, n_coarse + 2)[1:-1]
         values = _search(evaluate, 0, n_steps - 1, [int(round(t)) for t in grid])
         best = min(values, key=values.get)
         steps = np.array(list(values), dtype=int)
-    scan_costs = np.array([solutions[None if t < 0 else int(t)][2] for t in steps])
-    rounds = np.array([solutions[None if t < 0 else int(t)][4] for t in steps])
-    theta, objective, convex, segments, _ = solutions[best]
-    reassigned = sum(
-        int(np.count_nonzero(s != c)) for s, c in zip(segments, model.split(best), strict=True)
-    )
-
-    r = problem.rollout(theta)
-    breakdown = {k: float(v[0]) for k, v in problem.cost.breakdown(r).items()}
-    breakdown["control"] = float(problem.control_cost(theta)[0])
-    residual = float(np.abs(model.A @ theta - model.b).max()) if len(model.A) else 0.0
     sizes = model.cvx.size_metrics
     solver = {
         "name": "CLARABEL",
         **{k: np.asarray(v) if k != "compile_time" else v for k, v in model.stats.items()},
-        "objective": objective,
+        "objective": solutions[best][1],
         "n_variables": sizes.num_scalar_variables,
         "n_eq": sizes.num_scalar_eq_constr,
         "n_ineq": sizes.num_scalar_leq_constr,
         "affine_error": model.affine_error,
     }
-    return Optimum(
-        cost=float(problem.costs(theta, r)[0]),
-        theta=theta,
-        path=r.X[0].copy(),
-        passage_step=best,
-        convex_cost=convex,
-        scan_steps=steps,
-        scan_costs=scan_costs,
-        scan_rounds=rounds,
-        reassigned=reassigned,
-        control_cost=breakdown["control"],
-        breakdown=breakdown,
-        constraint_residual=residual,
-        solve_time=time.perf_counter() - start,
-        solver=solver,
-    )
+    return _finish(problem, model, solutions, best, steps, solver, start)

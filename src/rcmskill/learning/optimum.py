@@ -923,35 +923,10 @@ def solve(
     (1381907.1..., 498, 4)
     """
     start_time = time.perf_counter()
-    if not isinstance(problem, Problem):
-        raise ValueError(
-            f"problem must be a rcmskill.learning.problem.Problem, got {type(problem)!r}"
-        )
-    for term in problem.cost.terms:
-        if not isinstance(term, TERMS):
-            raise ValueError(
-                f"cost term {type(term).__name__} is not one the optimum can write as a "
-                f"cone; known: {', '.join(t.__name__ for t in TERMS)}"
-            )
-    if not (isinstance(n_coarse, (int, np.integer)) and n_coarse >= 1):
-        raise ValueError(f"n_coarse must be an integer >= 1, got {n_coarse!r}")
-    if not (isinstance(max_reassign, (int, np.integer)) and max_reassign >= 0):
-        raise ValueError(f"max_reassign must be an integer >= 0, got {max_reassign!r}")
-    model = _Model(problem, dict(solver_options or {}))
+    model, solutions, evaluate = _begin(
+        _Model, problem, passage_step, n_coarse, max_reassign, solver_options
+    )
     N = model.N
-    if passage_step is not None:
-        if not model.scanned:
-            raise ValueError(
-                "passage_step given, but the cost has no ViaPoint without a step and no "
-                "broken LineDistance"
-            )
-        if not (isinstance(passage_step, (int, np.integer)) and 0 <= passage_step < N):
-            raise ValueError(f"passage_step={passage_step!r} is outside 0..{N - 1}")
-    solutions: dict = {}
-
-    def evaluate(t):
-        solutions[t] = model.evaluate(t, max_reassign)
-        return solutions[t][2]
 
     def prefer(t):
         """The neighbour the first-order model says is lower: the via dual's slope plus the
@@ -973,13 +948,9 @@ def solve(
         return 1 if up < down else -1
 
     coarse_values: dict = {}
-    if not model.scanned:
-        evaluate(None)
-        best, steps = None, np.array([-1])
-    elif passage_step is not None:
-        best = int(passage_step)
-        evaluate(best)
-        steps = np.array([best])
+    fixed = _unscanned(model, passage_step, evaluate)
+    if fixed is not None:
+        best, steps = fixed
     else:
         grid = [int(round(x)) for x in np.linspace(0, N - 1, n_coarse + 2)[1:-1]]
         if N >= SURROGATE_STEPS:
@@ -994,7 +965,78 @@ def solve(
             )
         best = min(values, key=values.get)
         steps = np.array(list(values), dtype=int)
-    theta, objective, convex, segments, _ = solutions[best]
+    solver = {
+        **{k: np.asarray(v) for k, v in model.stats.items()},
+        "name": "CLARABEL",
+        "objective": solutions[best][1],
+        "rotated": model.rotated,
+        "affine_error": model.affine_error,
+        "coarse_surrogate": coarse_values,
+    }
+    return _finish(problem, model, solutions, best, steps, solver, start_time)
+
+
+def _begin(model_class, problem, passage_step, n_coarse, max_reassign, solver_options):
+    """The arguments of :func:`solve` checked; the problem's model, the dict of its solutions
+    by ``t*``, and the function that solves at a ``t*`` (into the dict; its convex cost)."""
+    _check_arguments(problem, n_coarse, max_reassign)
+    model = model_class(problem, dict(solver_options or {}))
+    _check_passage_step(model, passage_step, problem.dmp.n_steps)
+    solutions: dict = {}
+
+    def evaluate(t):
+        solutions[t] = model.evaluate(t, max_reassign)
+        return solutions[t][2]
+
+    return model, solutions, evaluate
+
+
+def _check_arguments(problem, n_coarse, max_reassign) -> None:
+    """Refuse what :func:`solve` cannot take (the argument named)."""
+    if not isinstance(problem, Problem):
+        raise ValueError(
+            f"problem must be a rcmskill.learning.problem.Problem, got {type(problem)!r}"
+        )
+    for term in problem.cost.terms:
+        if not isinstance(term, TERMS):
+            raise ValueError(
+                f"cost term {type(term).__name__} is not one the optimum can write as a "
+                f"cone; known: {', '.join(t.__name__ for t in TERMS)}"
+            )
+    if not (isinstance(n_coarse, (int, np.integer)) and n_coarse >= 1):
+        raise ValueError(f"n_coarse must be an integer >= 1, got {n_coarse!r}")
+    if not (isinstance(max_reassign, (int, np.integer)) and max_reassign >= 0):
+        raise ValueError(f"max_reassign must be an integer >= 0, got {max_reassign!r}")
+
+
+def _check_passage_step(model, passage_step, n_steps: int) -> None:
+    if passage_step is None:
+        return
+    if not model.scanned:
+        raise ValueError(
+            "passage_step given, but the cost has no ViaPoint without a step and no "
+            "broken LineDistance"
+        )
+    if not (isinstance(passage_step, (int, np.integer)) and 0 <= passage_step < n_steps):
+        raise ValueError(f"passage_step={passage_step!r} is outside 0..{n_steps - 1}")
+
+
+def _unscanned(model, passage_step, evaluate):
+    """``(best, steps)`` where no scan over ``t*`` is needed (no free via point or broken line,
+    or ``passage_step`` given), its one problem evaluated; None else."""
+    if not model.scanned:
+        evaluate(None)
+        return None, np.array([-1])
+    if passage_step is not None:
+        evaluate(int(passage_step))
+        return int(passage_step), np.array([int(passage_step)])
+    return None
+
+
+def _finish(problem, model, solutions, best, steps, solver, start_time) -> Optimum:
+    """The :class:`Optimum` of the scan's ``solutions`` (t* -> (theta, objective, convex cost,
+    segments, rounds)) at ``best``, measured with the project's own cost."""
+    theta, _, convex, segments, _ = solutions[best]
     reassigned = 0
     if model.broken:
         reassigned = sum(
@@ -1004,15 +1046,8 @@ def solve(
     breakdown = {k: float(v[0]) for k, v in problem.cost.breakdown(r).items()}
     breakdown["control"] = float(problem.control_cost(theta)[0])
     residual = float(np.abs(model.A @ theta - model.b).max()) if len(model.A) else 0.0
-    solver = {
-        **{k: np.asarray(v) for k, v in model.stats.items()},
-        "name": "CLARABEL",
-        "objective": objective,
-        "rotated": model.rotated,
-        "affine_error": model.affine_error,
-        "coarse_surrogate": coarse_values,
-        "model_error": model.model_error(theta),
-    }
+    if hasattr(model, "model_error"):
+        solver["model_error"] = model.model_error(theta)
     return Optimum(
         cost=float(problem.costs(theta, r)[0]),
         theta=theta,
@@ -1020,8 +1055,8 @@ def solve(
         passage_step=best,
         convex_cost=convex,
         scan_steps=steps,
-        scan_costs=np.array([solutions[None if s < 0 else int(s)][2] for s in steps]),
-        scan_rounds=np.array([solutions[None if s < 0 else int(s)][4] for s in steps]),
+        scan_costs=np.array([solutions[None if t < 0 else int(t)][2] for t in steps]),
+        scan_rounds=np.array([solutions[None if t < 0 else int(t)][4] for t in steps]),
         reassigned=reassigned,
         control_cost=breakdown["control"],
         breakdown=breakdown,

@@ -15,6 +15,7 @@ import argparse
 import json
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -594,7 +595,10 @@ def format_table(rows: list[dict]) -> str:  # noqa: D103
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(prog="python -m rcmskill.bench", description=__doc__)
-    parser.add_argument("--json", help="write the rows to this JSON file")
+    parser.add_argument(
+        "--json",
+        help="write the rows to this JSON file (with --only: replace those groups' rows in it)",
+    )
     parser.add_argument("--repeats", type=int, default=15, help="timings per row (median)")
     parser.add_argument(
         "--only",
@@ -606,5 +610,17 @@ def main(argv=None) -> None:
     rows = run(args.repeats, tuple(args.only))
     print(format_table(rows))
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump(rows, f, indent=2)
+        path = Path(args.json)
+        if args.only and path.exists():  # the other groups' rows stay as they were measured
+            rows = merge_rows(json.loads(path.read_text()), rows)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(rows, indent=2))
+        tmp.replace(path)  # all or nothing: an interrupted write leaves the old file
+
+
+def merge_rows(old: list[dict], new: list[dict]) -> list[dict]:
+    """``old`` with the rows of ``new`` in place of those of the same name (in ``old``'s order),
+    and ``new``'s other rows after them."""
+    by_name = {r["name"]: r for r in new}
+    out = [by_name.pop(r["name"], r) for r in old]
+    return out + [r for r in new if r["name"] in by_name]

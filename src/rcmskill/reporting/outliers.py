@@ -2,7 +2,8 @@
 marginal stiffness, and why Fig. 6's run misses it on one.
 
 ``python -m rcmskill.reporting.outliers [--out docs/img]`` writes ``eq2_seed101.png``,
-``fig6_seed107.png`` and ``outliers.json`` (every number the document quotes) there.
+``fig6_seed107.png``, ``gmr_seed117.png``, ``robot_seed136.png`` and ``outliers.json`` (every
+number the document quotes) there.
 
 - **eq. (2)**: seed 101 with both stiffness rules (``reproduction.stiffness``): the worst
   reproduction, the components (means and 2-sd ellipses of the covariance each rule inverts),
@@ -11,6 +12,11 @@ marginal stiffness, and why Fig. 6's run misses it on one.
 - **Fig. 6**: seed 107's run against the same task (the same disturbance) learned from six other
   exploration streams: the passage of the mean over the updates against the decaying
   exploration, and where each ends.
+- **Fig. 5's DMP**: seed 117's skill stage by stage (the demonstrations, their mean, the DMP
+  fitted to that mean, the DMP fitted to the GMR of the forcing term), the regression's lateral
+  error over time, and the passage with other numbers of components.
+- **the robot**: seed 136's learned path through the RCM-constrained inverse kinematics, the
+  joints' margins to their limits up to the sample it cannot reach.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from matplotlib.patches import Ellipse
 
 from ..core.attractors import Stiffness
 from ..core.geometry import closest_approach
+from ..core.skill import learn_skill
 from ..experiments import demonstrations as demos_experiment
 from ..experiments import learn
 from ..experiments._common import seeds
@@ -37,7 +44,7 @@ from ..learning.tasks import learn as learn_task
 from ..pipeline.config import compose
 from ..pipeline.provenance import code_version
 
-__all__ = ["eq2_evidence", "fig6_evidence", "main"]
+__all__ = ["eq2_evidence", "fig6_evidence", "gmr_evidence", "main", "robot_evidence"]
 
 COLOURS = {"marginal": "tab:red", "conditional": "tab:blue"}
 
@@ -208,6 +215,137 @@ def fig6_evidence(seed: int = 107, streams: int = 6) -> tuple[Figure, dict]:
     return fig, numbers
 
 
+def gmr_evidence(seed: int = 117, components=(6, 8, 10, 12, 15, 20)) -> tuple[Figure, dict]:
+    """Fig. 5's DMP (the skill before learning) on ``seed``, stage by stage: the
+    demonstrations, their mean, the DMP fitted to that mean, the DMP fitted to the GMR of the
+    forcing term; where the regression departs from the mean forcing target; and the passage
+    with other numbers of components ``components`` (EM's initialisation is deterministic, by
+    time bins, so a restart would change nothing)."""
+    cfg = compose([f"seed={seed}"])
+    learned = learn(cfg)
+    X, skill, start, goal = learned.demos, learned.skill, learned.start, learned.goal
+    rcm = np.asarray(cfg.rcm.original, dtype=float)
+    mean = X.mean(axis=0)
+    dmp = skill.dmp
+    stages = {
+        "demonstrations (worst)": X[int(np.argmax(closest_approach(X, rcm)[0]))],
+        "their mean": mean,
+        "DMP fitted to the mean": dmp.rollout(dmp.imitate(mean[None], goal), goal, start).X[0],
+        "DMP fitted to the GMR (the skill)": skill.rollout(start).X[0],
+    }
+    passage = {n: 1e3 * float(closest_approach(x, rcm)[0]) for n, x in stages.items()}
+    F = dmp.forcing_targets(X, np.broadcast_to(goal, (len(X), 3))).mean(axis=0)
+    lateral = 1e3 * np.linalg.norm((skill.forcing_mean - F)[:, :2], axis=1)
+    _, demo_steps = closest_approach(X, rcm)
+    lo, hi = int(demo_steps.min()), int(demo_steps.max())
+    by_k = {}
+    for k in components:
+        settings = dataclasses.replace(cfg.gmm, n_components=int(k))
+        other = learn_skill(X, dmp=dmp, settings=settings, goal=goal, seed=seeds(seed)["gmm"])
+        by_k[int(k)] = 1e3 * float(closest_approach(other.rollout(start).X[0], rcm)[0])
+    numbers = {
+        "seed": seed,
+        "threshold_mm": cfg.claims.passage_mm,
+        "passage_mm": passage,
+        "gmr_mean_rms_error_mm": 1e3 * float(np.sqrt(np.mean((skill.forcing_mean - F) ** 2))),
+        "demos_passage_steps": [lo, hi],
+        "lateral_forcing_error_at_passage_mm": float(lateral[lo : hi + 1].max()),
+        "lateral_forcing_error_largest_mm": float(lateral.max()),
+        "passage_by_components_mm": by_k,
+    }
+    colours = dict(zip(stages, ["0.6", "k", "tab:green", "tab:red"], strict=True))
+    with style():
+        fig = Figure(figsize=(16, 4.4))
+        fig.subplots_adjust(wspace=0.32)
+        ax = fig.subplots(1, 3)
+        for n, x in stages.items():
+            ax[0].plot(
+                1e3 * (x[:, 0] - rcm[0]), 1e3 * (x[:, 2] - rcm[2]),
+                color=colours[n], lw=1.1, label=f"{n}: {passage[n]:.2f} mm",
+            )  # fmt: skip
+        ax[0].plot(0, 0, "k+", ms=12)
+        ax[0].set(xlim=(-4, 4), ylim=(-15, 15), xlabel="x - RCM (mm)", ylabel="z - RCM (mm)")
+        ax[0].set_title(f"seed {seed} at the RCM (x-z): the passage, stage by stage", fontsize=9)
+        ax[0].legend(fontsize=6, loc="upper left")
+        t = np.arange(len(lateral))
+        ax[1].plot(t, lateral, color="tab:red")
+        ax[1].axvspan(lo, hi, color="0.85", zorder=0)
+        ax[1].set(
+            xlabel="t (samples); grey: the demonstrations' passages",
+            ylabel="|F_GMR - mean F| in x-y (mm)",
+        )
+        ax[1].set_title("the regression's lateral error in the forcing term", fontsize=9)
+        ks = list(by_k)
+        ax[2].plot(ks, [by_k[k] for k in ks], "o-", color="tab:red")
+        ax[2].axhline(cfg.claims.passage_mm, color="k", lw=0.6, label="claim")
+        ax[2].axvline(cfg.gmm.n_components, color="0.6", ls="--", lw=0.8, label="the paper's K")
+        ax[2].set(xlabel="GMM components K", ylabel="the DMP's passage (mm)")
+        ax[2].set_title("the same demonstrations with other K", fontsize=9)
+        ax[2].legend(fontsize=7)
+    return fig, numbers
+
+
+def robot_evidence(seed: int = 136) -> tuple[Figure, dict]:
+    """Why the robot cannot run ``seed``'s learned path: the joints' margins to their limits
+    along the RCM-constrained inverse kinematics up to the sample it cannot reach, and whether
+    a posture searched afresh at that sample reaches it."""
+    from ..experiments import learn_new_rcm
+    from ..sim.robot import bullet, load_robot, rcm_axes, solve_ik
+    from ..sim.robot.ik import start_posture
+
+    cfg = compose([f"seed={seed}"])
+    learned = learn(cfg)
+    X = learn_new_rcm(cfg, learned).trajectory
+    port = np.asarray(cfg.rcm.new, dtype=float)
+    axes, inserted = rcm_axes(X, port)
+    s = cfg.robot
+    numbers: dict = {"seed": seed}
+    with bullet() as client:
+        model = load_robot(
+            client, str(s.name), tool_length=float(s.tool_length),
+            tool_diameter=float(s.tool_diameter),
+        )  # fmt: skip
+        lo, hi = model.q_limits[:, 0], model.q_limits[:, 1]
+        q0 = start_posture(model, X[0], axes[0])
+        failed, solved = None, None
+        try:  # the whole path, as the robot run solves it
+            solved = solve_ik(model, X, axes, q0)
+        except ValueError as e:
+            k = int(str(e).split(":", 1)[0].split()[1])
+            failed = (k, str(e).split(": ", 1)[1])
+            solved = solve_ik(model, X[:k], axes[:k], q0)  # up to the sample before
+        margins = np.degrees(np.minimum(solved - lo, hi - solved))
+        if failed is not None:
+            k = failed[0]
+            try:
+                start_posture(model, X[k], axes[k])
+                fresh = "reached"
+            except ValueError as e:
+                fresh = str(e).split(": ", 1)[1]
+            tilt = float(np.degrees(np.arccos(-axes[k, 2])))
+            numbers.update(
+                failed_sample=k,
+                inserted=bool(inserted[k]),
+                reason=failed[1],
+                tightest_joint=f"A{int(np.argmin(margins[-1])) + 1}",
+                tightest_margin_deg=float(margins[-1].min()),
+                fresh_posture=fresh,
+                tool_tilt_from_vertical_deg=tilt,
+                tip_from_base_m=float(np.linalg.norm(X[k])),
+            )
+    with style():
+        fig = Figure(figsize=(8, 4.2))
+        ax = fig.subplots()
+        for j in range(margins.shape[1]):
+            ax.plot(margins[:, j], lw=1.0, label=f"A{j + 1}")
+        if failed is not None:
+            ax.axvline(failed[0], color="k", ls="--", lw=0.8, label=f"sample {failed[0]}: no IK")
+        ax.set(xlabel="sample", ylabel="margin to the joint's limit (deg)", ylim=(0, None))
+        ax.set_title(f"seed {seed}: the joints along the RCM-constrained IK", fontsize=9)
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return fig, numbers
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m rcmskill.reporting.outliers", description=__doc__
@@ -218,7 +356,13 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     version = code_version()
     numbers = {}
-    for stem, make in (("eq2_seed101", eq2_evidence), ("fig6_seed107", fig6_evidence)):
+    makers = (
+        ("eq2_seed101", eq2_evidence),
+        ("fig6_seed107", fig6_evidence),
+        ("gmr_seed117", gmr_evidence),
+        ("robot_seed136", robot_evidence),
+    )
+    for stem, make in makers:
         fig, numbers[stem] = make()
         save_figure(fig, out / f"{stem}.png", version)
     (out / "outliers.json").write_text(json.dumps(numbers, indent=1) + "\n")

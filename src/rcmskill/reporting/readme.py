@@ -61,7 +61,9 @@ def _stats(rows: dict, notebook: str, metric: str) -> str:
     r = rows.get((notebook, metric))
     if r is None:
         return "-"
-    text = f"{_fmt(r['median'])} [{_fmt(r['q25'])}, {_fmt(r['q75'])}], worst {_fmt(r['worst'])}"
+    worst = r["worst"]
+    worst = "no value" if isinstance(worst, float) and math.isnan(worst) else _fmt(worst)
+    text = f"{_fmt(r['median'])}, worst {worst} ({r['worst_seed']})"
     if "n_missed" in r:
         text += f"; missed {r['n_missed']}/{r['n']}"
     return text
@@ -82,7 +84,7 @@ def blocks(results: Path, measured: list[tuple[str, str, str]] = ()) -> dict[str
     out = {}
     lines = [
         f"| notebook | claim (paper) | metric | needs | seed 0 | over {len(seeds)} unseen seeds "
-        f"({span}): median [IQR], worst |",
+        f"({span}): median, worst (seed) |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for notebook, entry in metrics.items():
@@ -96,7 +98,7 @@ def blocks(results: Path, measured: list[tuple[str, str, str]] = ()) -> dict[str
     out["claims"] = "\n".join(lines)
     lines = [
         f"| notebook | measured | metric | seed 0 | over {len(seeds)} unseen seeds: "
-        "median [IQR], worst |",
+        "median, worst (seed) |",
         "| --- | --- | --- | --- | --- |",
     ]
     for notebook, what, metric in measured:
