@@ -29,17 +29,17 @@ def test_rerunning_groups_replaces_their_rows_and_keeps_the_others():
     assert [r["what"] for r in merged] == ["old", "new", "old", "new"]
 
 
-@pytest.mark.slow  # the command measures the dmp group
+@pytest.mark.slow  # the command measures the gmr group
 def test_the_command_with_only_keeps_the_other_groups_rows(tmp_path):
     old = [bench._row(n, "old", 1.0) for n in ("a", "b", "c")]
     path = tmp_path / "bench.json"
     path.write_text(json.dumps(old))
     subprocess.run(
-        [sys.executable, "-m", "rcmskill.bench", "--only", "dmp", "--repeats", "1",
+        [sys.executable, "-m", "rcmskill.bench", "--only", "gmr", "--repeats", "1",
          "--json", str(path)],
         check=True, capture_output=True,
     )  # fmt: skip
     rows = json.loads(path.read_text())
     names = [r["name"] for r in rows]
-    assert names[:3] == ["a", "b", "c"] and "dmp_rollouts" in names
+    assert names[:3] == ["a", "b", "c"] and "gmr_predict" in names
     assert not list(tmp_path.glob("*.tmp"))

@@ -122,6 +122,12 @@ def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
     robot = n["robot_seed136"]  # a joint at its limit before the insertion, not the learning
     assert robot["failed_sample"] == 295 and not robot["inserted"]
     assert robot["tightest_margin_deg"] < 0.1 and "out of reach" in robot["fresh_posture"]
+    rules = n["eq2_by_rule"]  # chosen where both pass; the marginal one misses unseen seeds
+    tuning, unseen = rules["tuning seeds 0-3"], rules["seeds 100-115"]
+    assert tuning["marginal summary"]["missed"] == tuning["conditional summary"]["missed"] == 0
+    assert (
+        unseen["marginal summary"]["missed"] == 2 and unseen["conditional summary"]["missed"] == 0
+    )
     for stem in ("eq2_seed101", "fig6_seed107", "gmr_seed117", "robot_seed136"):
         assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
 

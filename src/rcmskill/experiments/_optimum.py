@@ -1,4 +1,4 @@
-"""A task's global optimum (:func:`rcmskill.learning.optimum.solve`), cached for the run."""
+"""A task's optimum (:func:`rcmskill.learning.optimum.solve`), cached for the run."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ __all__ = ["solve_optimum"]
 
 
 def solve_optimum(cfg, task: str, problem, cache=None) -> dict:
-    """The global optimum of a task's own cost, cached per run (one solve per task and port).
+    """The optimum of a task's own cost, cached per run (one solve per task and port).
 
     Parameters
     ----------

@@ -1,8 +1,8 @@
-"""Fig. 12 (beyond the paper): every learner against the global optimum of each task's cost.
+"""Fig. 12 (beyond the paper): every learner against the optimum of each task's cost.
 
 PI2, PI-BB, PI2-CMA and CMA-ES (:mod:`rcmskill.learning`) on both tasks of sec. IV.B, from the
 same start, with the same cost, held start, initial exploration and budget, each over unseen
-learner seeds; each task's global optimum (:mod:`rcmskill.learning.optimum`) is the yardstick.
+learner seeds; each task's optimum (:mod:`rcmskill.learning.optimum`) is the yardstick.
 """
 
 from __future__ import annotations

@@ -67,7 +67,7 @@ def _line_distance(path: np.ndarray, start, through, goal) -> np.ndarray:
 def outcome(
     cfg, learned: Learned, result: LearningResult, literal: LearningResult | None, optimum: dict
 ) -> Outcome:
-    """Figs. 7-9, their arrays and metrics; ``optimum`` the task's global optimum
+    """Figs. 7-9, their arrays and metrics; ``optimum`` the task's optimum
     (:func:`rcmskill.experiments.learners.solve_optimum`), Fig. 9's yardstick."""
     rcm_new, rcm0, g = (
         np.asarray(p, dtype=float) for p in (cfg.rcm.new, cfg.rcm.original, cfg.goal)

@@ -261,7 +261,7 @@ def run_port(cfg, learned: Learned, port, cache=None) -> dict:
     ``rcm_map.budget`` rollouts from the initial exploration ``pi2.new.noise``
     (:func:`rcmskill.experiments.learners.run_learner`; PI2 with
     ``pi2.new``'s settings, the others with ``learners.<name>``'s), seeded by
-    :func:`port_seed`. With ``rcm_map.optimum`` its cost is compared with the global optimum
+    :func:`port_seed`. With ``rcm_map.optimum`` its cost is compared with the optimum
     of that port's cost (:func:`rcmskill.experiments.solve_optimum`, the full search over the
     passage step). The learned mean path is then executed with the port as the RCM
     (:func:`rcmskill.sim.robot.run`).

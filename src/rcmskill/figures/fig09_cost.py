@@ -28,7 +28,8 @@ def cost_by_iteration(cost, label="mean rollout", others=None, optimum=None):
                 color="k",
                 ls="--",
                 lw=0.9,
-                label=f"global optimum {optimum:.3g} (final / optimum {cost[-1] / optimum:.2f})",
+                label=f"the task's optimum {optimum:.3g} "
+                f"(final / optimum {cost[-1] / optimum:.2f})",
             )
         ax.set_xlabel("iteration (PI2 update)")
         ax.set_ylabel("cost S of the mean rollout")

@@ -61,7 +61,7 @@ def learners(rollouts, ratios, names, paths, rcms, goal, targets=None):
                     lw=1.5,
                     label=f"{name} (median, IQR over {r.shape[1]} seeds)",
                 )
-            ax.axhline(1.0, color="k", lw=0.9, label="global optimum")
+            ax.axhline(1.0, color="k", lw=0.9, label="the task's optimum")
             target = (targets or {}).get(task)
             if target is not None:
                 ax.plot(

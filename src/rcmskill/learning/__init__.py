@@ -9,7 +9,8 @@
 - :mod:`~rcmskill.learning.pi2`: the paper's per-time-step PI2 (eqs. 11-15, Algorithm 1);
 - :mod:`~rcmskill.learning.pibb`, :mod:`~rcmskill.learning.pi2_cma`,
   :mod:`~rcmskill.learning.cma_es`: PI-BB, PI2-CMA and CMA-ES (Fig. 12);
-- :mod:`~rcmskill.learning.optimum`: the global optimum of a task's cost (cvxpy, Clarabel);
+- :mod:`~rcmskill.learning.optimum`: the optimum of a task's cost (Clarabel; global at each
+  passage step);
 - :mod:`~rcmskill.learning.result`: what every learner returns.
 
 Notation: ``K`` rollouts per update, ``N`` steps, ``theta`` of ``n_params`` entries; ``z`` the

@@ -66,6 +66,21 @@ def _eq2_model(cfg, X: np.ndarray, rule: Stiffness):
     return demos_experiment.fit_readings(dataclasses.replace(cfg, reproduction=rep), X)["eq2"]
 
 
+def eq2_by_rule(seeds_) -> dict:
+    """The worst eq. (2) reproduction's passage (mm; the claim's metric, box 1) of each seed in
+    ``seeds_`` with each stiffness rule: ``{rule: {seed: mm}}``."""
+    out: dict = {str(rule): {} for rule in Stiffness}
+    for seed in seeds_:
+        cfg = compose([f"seed={seed}"])
+        X = demos_experiment.load_demonstrations(cfg)
+        starts = demos_experiment.random_starts(cfg, X)[1.0]
+        rcm = np.asarray(cfg.rcm.original, dtype=float)
+        for rule in Stiffness:
+            d, _ = closest_approach(_eq2_model(cfg, X, rule).reproduce(starts).X, rcm)
+            out[str(rule)][int(seed)] = 1e3 * float(d.max())
+    return out
+
+
 def eq2_evidence(seed: int = 101) -> tuple[Figure, dict]:
     """Eq. (2) on ``seed``'s demonstrations with the marginal and the conditional stiffness."""
     cfg = compose([f"seed={seed}"])
@@ -329,6 +344,8 @@ def robot_evidence(seed: int = 136) -> tuple[Figure, dict]:
                 reason=failed[1],
                 tightest_joint=f"A{int(np.argmin(margins[-1])) + 1}",
                 tightest_margin_deg=float(margins[-1].min()),
+                tightest_joint_at_start_deg=float(margins[0, int(np.argmin(margins[-1]))]),
+                path_port_passage_mm=1e3 * float(closest_approach(X, port)[0]),
                 fresh_posture=fresh,
                 tool_tilt_from_vertical_deg=tilt,
                 tip_from_base_m=float(np.linalg.norm(X[k])),
@@ -365,6 +382,21 @@ def main(argv=None) -> int:
     for stem, make in makers:
         fig, numbers[stem] = make()
         save_figure(fig, out / f"{stem}.png", version)
+    # the two rules on the tuning seeds (where the rule was chosen) and on the 16 unseen seeds
+    # where the marginal rule's misses were found
+    rules = {
+        "tuning seeds 0-3": eq2_by_rule(range(4)),
+        "seeds 100-115": eq2_by_rule(range(100, 116)),
+    }
+    for runs in rules.values():
+        for rule, by_seed in list(runs.items()):
+            v = np.array(list(by_seed.values()))
+            runs[f"{rule} summary"] = {
+                "median_mm": float(np.median(v)),
+                "worst_mm": float(v.max()),
+                "missed": int(np.sum(v > 1.0)),
+            }
+    numbers["eq2_by_rule"] = rules
     (out / "outliers.json").write_text(json.dumps(numbers, indent=1) + "\n")
     print(json.dumps(numbers, indent=1))
     return 0
