@@ -146,6 +146,12 @@ class Lab:
                 By.CSS_SELECTOR, ".jp-Notebook-ExecutionIndicator[data-status='idle']"
             )
         )
+        # and connected: the status bar names the kernel as idle (a user waits for this too)
+        wait.until(
+            lambda b: any(
+                "| Idle" in e.text for e in b.find_elements(By.CSS_SELECTOR, ".jp-StatusBar-Item")
+            )
+        )
 
     def prompts(self) -> list[str]:
         from selenium.webdriver.common.by import By
@@ -173,6 +179,7 @@ class Lab:
         b = self.browser
 
         def click_run_all():
+            self.answer_dialogs()
             menu = b.find_elements(By.CSS_SELECTOR, ".lm-MenuBar-item")
             next(m for m in menu if m.text == "Run").click()
             WebDriverWait(b, 120).until(
@@ -190,6 +197,21 @@ class Lab:
                 continue
         # run-all stops at an error: report it below rather than time out
         WebDriverWait(b, timeout).until(lambda b: self.errors() or self.finished())
+
+    #: Dialogs a run may meet and their answer: a run-all before the kernel's connection is up
+    #: asks which kernel to start (the notebook's own is preselected).
+    EXPECTED_DIALOGS = ("Select Kernel",)
+
+    def answer_dialogs(self) -> None:
+        """Accept the dialogs a user would accept as offered; fail on any other, with its text."""
+        from selenium.webdriver.common.by import By
+
+        for dialog in self.browser.find_elements(By.CSS_SELECTOR, ".jp-Dialog"):
+            text = dialog.text.strip()
+            if not text.startswith(self.EXPECTED_DIALOGS):
+                pytest.fail(f"JupyterLab showed a dialog: {text[:500]!r}")
+            dialog.find_element(By.CSS_SELECTOR, ".jp-Dialog-button.jp-mod-accept").click()
+            time.sleep(0.5)
 
     def screenshot(self, name: str) -> None:
         """What the user saw, kept where RCMSKILL_SCREENSHOT_DIR says (the test folder else)."""
