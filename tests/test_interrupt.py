@@ -158,9 +158,11 @@ def test_ctrl_c_stops_the_kernel_free_runner_inside_its_parallel_loop(tmp_path, 
     one_line(rest, "rcmskill.run")
 
 
-@pytest.mark.parametrize("delay", [0.05, 0.5, 1.0])
+@pytest.mark.parametrize("delay", [0.05, 0.2, 0.5, 1.0])
 def test_ctrl_c_while_the_command_starts_is_one_line(tmp_path, delay):
-    """Before the app's own handling is in place (imports, Hydra composing the config)."""
+    """Before the app's own handling is in place (imports, Hydra composing the config). A
+    Ctrl-C inside the imports is noted and taken when they are done (a library can swallow a
+    KeyboardInterrupt raised in an extension's init, and the run would go on: seen at 0.2 s)."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "rcmskill.reproduce", "profile=quick", "paths.results=r"],
         cwd=tmp_path,
@@ -172,7 +174,40 @@ def test_ctrl_c_while_the_command_starts_is_one_line(tmp_path, delay):
     time.sleep(delay)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=30)
-    # killed by the signal itself before Python's handler exists (-2, a shell shows 130)
-    assert proc.returncode in (130, -signal.SIGINT), err
-    assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
+    if proc.returncode == -signal.SIGINT:
+        # the signal came before the command's own code ran (Python starting, runpy importing
+        # the package): killed by it (a shell shows 130), perhaps with Python's own traceback
+        assert "_cli.py" not in err and "reproduce.py" not in err, err
+    else:
+        assert proc.returncode == 130, err
+        assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
     assert not (tmp_path / "r").exists() and not list(tmp_path.glob(".r.*"))
+
+
+def test_the_parallel_loops_workers_leave_ctrl_c_to_the_parent():
+    """The terminal's Ctrl-C reaches every process of its group: the loops' workers ignore it
+    (the parent stops them), so none prints a traceback from wherever it was."""
+    from joblib import delayed
+
+    from rcmskill.experiments._common import parallel
+
+    seen = list(parallel(2)(delayed(signal.getsignal)(signal.SIGINT) for _ in range(4)))
+    assert seen == [signal.SIG_IGN] * 4
+
+
+def test_an_interrupt_wrapped_by_an_import_is_still_the_interrupt():
+    """Python wraps an exception raised in a class body's ``__set_name__`` (Hydra's config
+    dataclasses, while the command imports) in a RuntimeError: it is still a Ctrl-C."""
+    from rcmskill._cli import interrupted
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as k:
+            raise RuntimeError("Error calling __set_name__") from k
+    except RuntimeError as e:
+        assert interrupted(e)
+    assert not interrupted(RuntimeError("a real error"))
+    loop = ValueError("loop")
+    loop.__context__ = loop
+    assert not interrupted(loop)

@@ -18,6 +18,9 @@ from __future__ import annotations
 
 __all__ = ["main"]
 
+#: What the command imports before it runs (:func:`rcmskill._cli.command`).
+PRELOAD = ("rcmskill.pipeline.app", "hydra")
+
 
 def main(argv: list[str] | None = None) -> None:
     """Run the Hydra app on ``argv`` (default: the command line)."""

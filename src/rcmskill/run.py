@@ -14,6 +14,9 @@ import sys
 
 __all__ = ["main"]
 
+#: What the command imports before it runs (:func:`rcmskill._cli.command`).
+PRELOAD = ("rcmskill.pipeline.app", "hydra")
+
 
 def main(argv: list[str] | None = None) -> None:
     """Parse ``NAME[,NAME...]`` off the front of the arguments, then run the Hydra app."""

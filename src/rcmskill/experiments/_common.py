@@ -89,6 +89,27 @@ def restrict(cfg, sections, experiment: str):
     return dataclasses.replace(cfg, **hidden)
 
 
+def _ignore_interrupts() -> None:
+    """A worker's start: Ctrl-C (SIGINT to the terminal's process group) is the parent's to
+    handle, which then stops every worker; a worker that took it too would print a traceback
+    from wherever it was."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def parallel(n_jobs: int):
+    """A joblib ``Parallel`` of ``n_jobs`` processes yielding results as they finish, whose
+    workers leave Ctrl-C to the parent (the loops of ``learners`` and ``rcm_map``)."""
+    from joblib import Parallel
+
+    return Parallel(
+        n_jobs=int(n_jobs),
+        return_as="generator_unordered",
+        initializer=_ignore_interrupts,  # passed to the loky backend
+    )
+
+
 def phantom_of(cfg) -> Phantom:
     """The phantom of the config (its upper wall through ``rcm.original``)."""
     return Phantom(cfg.rcm.original, cfg.phantom)

@@ -21,7 +21,7 @@ from ..learning.pi2_cma import PI2CMASettings
 from ..learning.pibb import PIBBSettings
 from ..learning.problem import Problem
 from ..learning.result import LearningResult, cost_at
-from ._common import SKILL_SECTIONS, Learned, Outcome, learn, new_rcm_problem, seeds
+from ._common import SKILL_SECTIONS, Learned, Outcome, learn, new_rcm_problem, parallel, seeds
 from ._optimum import solve_optimum
 from .claims import Claim
 from .pi2_original_rcm import original_rcm_problem
@@ -164,14 +164,13 @@ def compare(cfg, problems: dict, progress=None) -> dict:
         ``rollouts`` (C,); per task ``cost`` (L, S, C), ``theta`` (L, S, P), ``passage_mm``
         and ``goal_mm`` (L, S).
     """
-    from joblib import Parallel, delayed
+    from joblib import delayed
 
     s = cfg.learners
     points = checkpoints(s)
     jobs = [(task, n, seed) for task in TASKS for n in s.names for seed in s.seeds]
     out = {}
-    parallel = Parallel(n_jobs=int(s.n_jobs), return_as="generator_unordered")
-    for k, value in parallel(
+    for k, value in parallel(int(s.n_jobs))(
         delayed(_one)(cfg, n, problems[t], t, seed, points) for t, n, seed in jobs
     ):
         out[k] = value

@@ -29,7 +29,15 @@ from ..core._settings import Rule, integer, setting
 from ..core._settings import check as check_rules
 from ..core.geometry import closest_approach
 from ..learning import LearnerName, make
-from ._common import SKILL_SECTIONS, Learned, Outcome, learn, new_rcm_problem, phantom_of
+from ._common import (
+    SKILL_SECTIONS,
+    Learned,
+    Outcome,
+    learn,
+    new_rcm_problem,
+    parallel,
+    phantom_of,
+)
 from ._optimum import solve_optimum
 from .claims import Claim
 from .learners import run_learner
@@ -377,15 +385,14 @@ def map_ports(cfg, learned: Learned, cache=None, progress=None) -> dict:
         ``ports`` (G, 3), ``results`` (a :func:`run_port` dict per port, in the order of
         ``ports``), ``goal`` (3,), ``wall_s`` (the map's run time, s).
     """
-    from joblib import Parallel, delayed
+    from joblib import delayed
 
     check(cfg)
     t0 = time.perf_counter()
     ports = grid_ports(cfg)
     results = [None] * len(ports)
-    parallel = Parallel(n_jobs=int(cfg.rcm_map.n_jobs), return_as="generator_unordered")
     cache = None if cache is None else str(cache)
-    for i, value in parallel(
+    for i, value in parallel(int(cfg.rcm_map.n_jobs))(
         delayed(_indexed)(i, cfg, learned, p, cache) for i, p in enumerate(ports)
     ):
         results[i] = value
