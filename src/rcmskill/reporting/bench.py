@@ -461,15 +461,20 @@ def _explore_rows(grid: int = 3) -> list[dict]:
             drawn.append(time.perf_counter() - t0)
             explorer.execute(result)
             robot.append(time.perf_counter() - t0)
+
+    def over(times) -> str:
+        return f"{sum(t > EXPLORE_TARGET for t in times)} of {len(times)} over the target"
+
     what = (
         f"09_explore, one change of the port with the optimum: the path and numbers drawn, "
-        f"the largest over {grid * grid} ports of rcm_map.extent (median {np.median(drawn):.2f} s)"
+        f"the largest over {grid * grid} ports of rcm_map.extent (median {np.median(drawn):.2f} s;"
+        f" {over(drawn)})"
     )
     return [
         _row("explore_change", what, max(drawn), max_s=EXPLORE_TARGET),
         _row(
             "explore_change_robot",
-            f"the same, until the robot's verdict (median {np.median(robot):.2f} s)",
+            f"the same, until the robot's verdict (median {np.median(robot):.2f} s; {over(robot)})",
             max(robot),
             max_s=EXPLORE_TARGET,
         ),
