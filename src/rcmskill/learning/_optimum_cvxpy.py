@@ -65,7 +65,6 @@ import time
 import cvxpy as cp
 import numpy as np
 
-from ..core.geometry import distance_to_segment, norm
 from .costs import (
     Acceleration,
     LineDistance,
@@ -79,6 +78,7 @@ from .optimum import (
     _begin,
     _finish,
     _parabola_vertex,
+    _Reassign,
     _unscanned,
 )
 from .problem import Problem
@@ -98,7 +98,7 @@ def _outer(lam: cp.Variable, direction: np.ndarray) -> cp.Expression:
     return cp.reshape(lam, (lam.size, 1), order="C") @ direction[None, :]
 
 
-class _Model:
+class _Model(_Reassign):
     """The convex problem of one task, compiled once, re-solved for every ``t*``."""
 
     def __init__(self, problem: Problem, solver_options: dict):
@@ -148,7 +148,8 @@ class _Model:
         # (n_steps, dim), since a broadcast sum keeps cvxpy off its C++ canonicalisation
         dX = cp.reshape(self.gx @ u, (n_steps, dim), order="C")
         Xdd = cp.reshape(ga @ u, (n_steps, dim), order="C") + ap
-        self.broken = []  # (term, Parameter): 1 where a step is measured to segment p-b
+        self.broken = []  # the broken lines' terms, and per term a Parameter:
+        self._seconds = []  # 1 where a step is measured to segment p-b
         self.via_rows = cp.Parameter((dim, n), name="via_rows") if free_via else None
         self.via_offset = cp.Parameter(dim, name="via_offset") if free_via else None
         constraints = [(A * self.D) @ u == b - A @ theta_p] if len(A) else []
@@ -167,7 +168,8 @@ class _Model:
                     # segment p-b. The split at t* is s_t = [t > t*].
                     p = term.through
                     second = cp.Parameter(n_steps, nonneg=True)
-                    self.broken.append((term, second))
+                    self.broken.append(term)
+                    self._seconds.append(second)
                     lam1, lam2 = cp.Variable(n_steps), cp.Variable(n_steps)
                     d = dX + (self.xp - a) - _outer(lam1, p - a) - _outer(lam2, e - p)
                     constraints += [lam1 >= second, lam1 <= 1, lam2 >= 0, lam2 <= second]
@@ -202,21 +204,6 @@ class _Model:
         self.cvx = cp.Problem(cp.Minimize(self.scale * objective), constraints)
         self.stats = {"status": [], "iterations": [], "solve_times": [], "compile_time": None}
 
-    def split(self, t: int) -> list[np.ndarray]:
-        """The segments of the split at ``t``: per broken line, True after ``t``."""
-        return [np.arange(self.n_steps) > t for _ in self.broken]
-
-    def nearest(self, theta: np.ndarray, segments: list[np.ndarray]) -> list[np.ndarray]:
-        """Per broken line, True where the path of ``theta`` is nearer segment p-b than a-p
-        (as :class:`~rcmskill.learning.costs.LineDistance` charges); ties keep ``segments``."""
-        X = self.problem.rollout(theta).X[0]
-        out = []
-        for (term, _), current in zip(self.broken, segments, strict=True):
-            d1 = distance_to_segment(X, term.start, term.through)
-            d2 = distance_to_segment(X, term.through, term.end)
-            out.append(np.where(d1 == d2, current, d2 < d1))
-        return out
-
     def solve(self, t: int | None, segments: list[np.ndarray] | None = None):
         """Solve at passage step ``t`` with ``segments`` (default: the split at ``t``).
 
@@ -228,7 +215,7 @@ class _Model:
         """
         if self.scanned:
             segments = self.split(t) if segments is None else segments
-            for (_, second), s in zip(self.broken, segments, strict=True):
+            for second, s in zip(self._seconds, segments, strict=True):
                 second.value = s.astype(float)
             if self.via_rows is not None:
                 self.via_rows.value = self.gx[t * self.dim : (t + 1) * self.dim]
@@ -244,66 +231,7 @@ class _Model:
             raise RuntimeError(f"Clarabel did not solve the convex problem at t*={t}: {status}")
         return self.theta_p + self.D * self.u.value, self.cvx.value / self.scale
 
-    def evaluate(self, t: int | None, max_reassign: int):
-        """Solve at ``t`` with the split, then re-assign steps to their nearer segment.
-
-        Each round measures every step to the segment it is nearer for the current
-        ``theta`` (which cannot raise ``C`` at that ``theta``) and re-solves (which cannot
-        raise it either); it stops when the assignment is the nearer one, when ``C`` no
-        longer falls, when ``C`` and ``J`` agree to 1e-8 (the steps it would move are then as
-        near one segment as the other) or after ``max_reassign`` rounds.
-
-        Returns
-        -------
-        theta : ndarray, shape (n_params,)
-        objective : float
-            The solver's optimal value, unscaled.
-        convex : float
-            ``C_t(theta)`` with ``segments``.
-        segments : list of ndarray of bool, shape (n_steps,)
-            Per broken line, True where a step is measured to segment ``p``-``b``.
-        rounds : int
-            Re-assignments kept.
-        """
-        segments = self.split(t) if self.broken else []
-        theta, objective = self.solve(t, segments)
-        convex = self.convex_cost(theta, t, segments)
-        rounds = 0
-        for _ in range(max_reassign if self.broken else 0):
-            if convex - float(self.problem.costs(theta)[0]) <= 1e-8 * abs(convex):
-                break
-            nearer = self.nearest(theta, segments)
-            if all(np.array_equal(n, s) for n, s in zip(nearer, segments, strict=True)):
-                break
-            theta_new, objective_new = self.solve(t, nearer)
-            convex_new = self.convex_cost(theta_new, t, nearer)
-            if not convex_new < convex:
-                break
-            theta, objective, convex, segments = theta_new, objective_new, convex_new, nearer
-            rounds += 1
-        return theta, objective, convex, segments, rounds
-
-    def convex_cost(
-        self, theta: np.ndarray, t: int | None, segments: list[np.ndarray] | None = None
-    ) -> float:
-        """``C_t(theta)`` with ``segments`` (default: the split at ``t``), evaluated directly."""
-        p = self.problem
-        r = p.rollout(theta)
-        X = r.X[0]
-        if self.broken and segments is None:
-            segments = self.split(t)
-        second = {id(term): s for (term, _), s in zip(self.broken, segments or (), strict=False)}
-        total = float(p.control_cost(theta)[0])
-        for term in self.terms:
-            if isinstance(term, ViaPoint) and term.step is None:
-                total += term.weight * float(norm(X[t] - term.point))
-            elif id(term) in second:
-                d1 = distance_to_segment(X, term.start, term.through)
-                d2 = distance_to_segment(X, term.through, term.end)
-                total += term.weight * float(np.where(second[id(term)], d2, d1).sum())
-            else:
-                total += float(term(r).sum())
-        return total
+    _solve_at = solve
 
 
 # -- the search over t* -------------------------------------------------------------------------

@@ -285,7 +285,83 @@ def _normal_basis(e: np.ndarray) -> np.ndarray:
 
 
 # -- the model ----------------------------------------------------------------------------------
-class _Model:
+class _Reassign:
+    """What both formulations of the optimum share: the split of the steps between a broken
+    line's segments at ``t*``, the convex objective ``C_t`` evaluated directly, and the
+    re-assignment of steps to their nearer segment. A model has ``problem``, ``terms``,
+    ``broken`` (the broken LineDistance terms) and ``_solve_at(t, segments)`` -> (theta,
+    objective)."""
+
+    def split(self, t):
+        """The segments of the split at ``t``: per broken line, True after ``t``."""
+        return [np.arange(self.problem.dmp.n_steps) > t for _ in self.broken]
+
+    def nearest(self, theta, segments):
+        """Per broken line, True where the path of ``theta`` is nearer segment p-b than a-p
+        (as :class:`~rcmskill.learning.costs.LineDistance` charges); ties keep ``segments``."""
+        X = self.problem.rollout(theta).X[0]
+        out = []
+        for term, current in zip(self.broken, segments, strict=True):
+            d1 = distance_to_segment(X, term.start, term.through)
+            d2 = distance_to_segment(X, term.through, term.end)
+            out.append(np.where(d1 == d2, current, d2 < d1))
+        return out
+
+    def convex_cost(self, theta, t, segments=None):
+        """``C_t(theta)`` with ``segments`` (default: the split at ``t``), evaluated directly."""
+        p = self.problem
+        r = p.rollout(theta)
+        X = r.X[0]
+        if self.broken and segments is None:
+            segments = self.split(t)
+        second = {id(term): s for term, s in zip(self.broken, segments or (), strict=False)}
+        total = float(p.control_cost(theta)[0])
+        for term in self.terms:
+            if isinstance(term, ViaPoint) and term.step is None:
+                total += term.weight * float(norm(X[t] - term.point))
+            elif id(term) in second:
+                d1 = distance_to_segment(X, term.start, term.through)
+                d2 = distance_to_segment(X, term.through, term.end)
+                total += term.weight * float(np.where(second[id(term)], d2, d1).sum())
+            else:
+                total += float(term(r).sum())
+        return total
+
+    def evaluate(self, t, max_reassign):
+        """Solve at ``t`` with the split, then re-assign steps to their nearer segment.
+
+        Each round measures every step to the segment it is nearer for the current ``theta``
+        (which cannot raise ``C`` at that ``theta``) and re-solves (which cannot raise it
+        either); it stops when the assignment is the nearer one, when ``C`` no longer falls,
+        when ``C`` and ``J`` agree to 1e-8 (the steps it would move are then as near one
+        segment as the other), or after ``max_reassign`` rounds.
+
+        Returns
+        -------
+        theta, objective, convex, segments, rounds
+            The parameters, the solver's value (unscaled), ``C_t(theta)``, per broken line the
+            steps measured to segment ``p``-``b``, and the re-assignments kept.
+        """
+        segments = self.split(t) if self.broken else None
+        theta, objective = self._solve_at(t, segments)
+        convex = self.convex_cost(theta, t, segments)
+        rounds = 0
+        for _ in range(max_reassign if self.broken else 0):
+            if convex - float(self.problem.costs(theta)[0]) <= 1e-8 * abs(convex):
+                break
+            nearer = self.nearest(theta, segments)
+            if all(np.array_equal(a, b) for a, b in zip(nearer, segments, strict=True)):
+                break
+            theta_new, objective_new = self._solve_at(t, nearer)
+            convex_new = self.convex_cost(theta_new, t, nearer)
+            if not convex_new < convex:
+                break
+            theta, objective, convex, segments = theta_new, objective_new, convex_new, nearer
+            rounds += 1
+        return theta, objective, convex, segments, rounds
+
+
+class _Model(_Reassign):
     """The cone program of one task in the rotated, scaled parameters ``v``:
     ``theta = theta_p + M v``; rotated path ``X' = Q X = xq + Gq v``, accel ``ap + Ga v``."""
 
@@ -451,9 +527,6 @@ class _Model:
         return total
 
     # -- segments -------------------------------------------------------------------------------
-    def split(self, t):
-        return [np.arange(self.N) > t for _ in self.broken]
-
     def segments(self, term, second):
         """Per step, the segment (a, b) a step of ``term`` is measured to."""
         if term.through is None:
@@ -748,66 +821,8 @@ class _Model:
             lam = [keep | b for keep, b in zip(lam, bad, strict=True)]
         raise RuntimeError("the line model did not settle")
 
-    # -- the task's own cost, and the re-assignment ------------------------------------------
-    def nearest(self, theta, segments):
-        X = self.problem.rollout(theta).X[0]
-        out = []
-        for term, current in zip(self.broken, segments, strict=True):
-            d1 = distance_to_segment(X, term.start, term.through)
-            d2 = distance_to_segment(X, term.through, term.end)
-            out.append(np.where(d1 == d2, current, d2 < d1))
-        return out
-
-    def convex_cost(self, theta, t, segments=None):
-        p = self.problem
-        r = p.rollout(theta)
-        X = r.X[0]
-        if self.broken and segments is None:
-            segments = self.split(t)
-        second = {id(term): s for term, s in zip(self.broken, segments or (), strict=False)}
-        total = float(p.control_cost(theta)[0])
-        for term in self.terms:
-            if isinstance(term, ViaPoint) and term.step is None:
-                total += term.weight * float(norm(X[t] - term.point))
-            elif id(term) in second:
-                d1 = distance_to_segment(X, term.start, term.through)
-                d2 = distance_to_segment(X, term.through, term.end)
-                total += term.weight * float(np.where(second[id(term)], d2, d1).sum())
-            else:
-                total += float(term(r).sum())
-        return total
-
-    def evaluate(self, t, max_reassign):
-        """Solve at ``t`` with the split, then re-assign steps to their nearer segment.
-
-        Each round measures every step to the segment it is nearer for the current ``theta``
-        (which cannot raise ``C`` at that ``theta``) and re-solves (which cannot raise it
-        either); it stops when the assignment is the nearer one, when ``C`` no longer falls,
-        when ``C`` and ``J`` agree to 1e-8, or after ``max_reassign`` rounds.
-
-        Returns
-        -------
-        theta, objective, convex, segments, rounds
-            The parameters, the solver's value (unscaled), ``C_t(theta)``, per broken line the
-            steps measured to segment ``p``-``b``, and the re-assignments kept.
-        """
-        segments = self.split(t) if self.broken else None
-        theta, objective, lam = self.solve_exact(t, segments)
-        convex = self.convex_cost(theta, t, segments)
-        rounds = 0
-        for _ in range(max_reassign if self.broken else 0):
-            if convex - float(self.problem.costs(theta)[0]) <= 1e-8 * abs(convex):
-                break
-            nearer = self.nearest(theta, segments)
-            if all(np.array_equal(a, b) for a, b in zip(nearer, segments, strict=True)):
-                break
-            theta_new, objective_new, _ = self.solve_exact(t, nearer)
-            convex_new = self.convex_cost(theta_new, t, nearer)
-            if not convex_new < convex:
-                break
-            theta, objective, convex, segments = theta_new, objective_new, convex_new, nearer
-            rounds += 1
-        return theta, objective, convex, segments, rounds
+    def _solve_at(self, t, seconds):
+        return self.solve_exact(t, seconds)[:2]
 
 
 # -- the search over t* -------------------------------------------------------------------------
