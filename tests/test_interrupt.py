@@ -175,9 +175,10 @@ def test_ctrl_c_while_the_command_starts_is_one_line(tmp_path, delay):
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     if proc.returncode == -signal.SIGINT:
-        # the signal came before the command's own code ran (Python starting, runpy importing
-        # the package): killed by it (a shell shows 130), perhaps with Python's own traceback
-        assert "_cli.py" not in err and "reproduce.py" not in err, err
+        # the signal came before the command's guard was in place (Python starting, runpy
+        # importing the package, the module's first lines): killed by it (a shell shows 130),
+        # perhaps with Python's own traceback, but from no frame the guard covers
+        assert 'rcmskill/_cli.py"' not in err and "rcmskill/pipeline" not in err, err
     else:
         assert proc.returncode == 130, err
         assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
