@@ -25,8 +25,12 @@ def test_rerunning_groups_replaces_their_rows_and_keeps_the_others():
     old = [bench._row(n, "old", 1.0) for n in ("a", "b", "c")]
     new = [bench._row("b", "new", 2.0), bench._row("z", "new", 3.0)]
     merged = bench.merge_rows(old, new)
-    assert [r["name"] for r in merged] == ["a", "b", "c", "z"]
-    assert [r["what"] for r in merged] == ["old", "new", "old", "new"]
+    assert [r["name"] for r in merged] == ["a", "b", "z", "c"]  # z with its group, after b
+    assert [r["what"] for r in merged] == ["old", "new", "new", "old"]
+    first = [bench._row("y", "new", 1.0), bench._row("c", "new", 2.0)]
+    assert [r["name"] for r in bench.merge_rows(old, first)] == ["a", "b", "y", "c"]
+    alone = [bench._row("w", "new", 1.0)]
+    assert [r["name"] for r in bench.merge_rows(old, alone)] == ["a", "b", "c", "w"]
 
 
 @pytest.mark.slow  # the command measures the gmr group

@@ -92,6 +92,36 @@ def test_a_scene_opens_on_what_it_draws_but_the_phantom():
 
 
 @pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
+def test_a_change_is_drawn_as_the_search_goes_then_judged_by_the_plan_then_run(view):
+    """A port not solved before: the optimum's best path so far is drawn after each round of
+    its search, the robot's verdict from its plan comes before the executed run's, and a
+    newer port cancels an older port's search at its next round."""
+    drawn = []
+    view._draw_path = lambda path, draw=view._draw_path: drawn.append(path) or draw(path)
+    view.x.value = -0.02  # one change (the slider observes it): a port not solved before
+    view.wait()
+    t = view.timings
+    assert 0 < t["first_s"] <= t["drawn_s"] <= t["verdict_s"] <= t["robot_s"], t
+    assert len(drawn) >= 2  # the start and at least the round that checks its neighbours
+    np.testing.assert_array_equal(drawn[-1], view.result.path)  # the last drawn is the optimum
+    n = view.result.numbers
+    assert n["robot_stage"] == "executed" and view.result.plan is not None
+    np.testing.assert_array_equal(view.result.plan.q, view.result.robot.q_planned)
+    assert "from its run in" in view.status.value
+    view.x.value = 0.04  # a newer port, and at once an even newer one
+    older, choice = view._thread, view.choice()
+    view.y.value = 0.03
+    older.join(timeout=10)
+    assert not older.is_alive()
+    view.wait()
+    assert view.result.choice.offset == (0.04, 0.03)
+    # the older port's search stopped at its next round: no optimum of it was kept
+    cfg = view.explorer.config(choice)
+    assert (int(cfg.seed), tuple(cfg.rcm.new)) not in view.explorer._optima
+    del view._draw_path
+
+
+@pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
 def test_a_newer_choice_cancels_the_older_one_at_its_next_update(view):
     view.learner.value = "pi2"  # the paper's PI2: seconds of learning
     older = view._thread
@@ -101,6 +131,26 @@ def test_a_newer_choice_cancels_the_older_one_at_its_next_update(view):
     assert not older.is_alive()  # stopped at its next update, not at its end
     view.wait()
     assert view.result.choice.offset[0] == 0.01 and view.result.choice.learner == "pi2"
+
+
+@pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
+def test_an_interrupt_while_waiting_stops_the_views_work(view):
+    """Ctrl-C (the kernel's interrupt) while a cell waits for the view: raised in the cell, and
+    the work it waited for stops at its next update instead of running on."""
+    import _thread
+    import threading
+
+    view.learner.value = "pi2"  # seconds of learning, started by the change
+    view.wait()
+    view.budget.value = 2 * view.budget.value
+    worker = view._thread
+    threading.Timer(0.5, _thread.interrupt_main).start()
+    with pytest.raises(KeyboardInterrupt):
+        view.wait()
+    worker.join(timeout=5)
+    assert not worker.is_alive()
+    assert view.status.value == "stopped"
+    assert view.result.choice.budget != view.budget.value  # the stopped choice left no result
 
 
 @pytest.mark.slow
@@ -123,8 +173,10 @@ def test_the_views_pi2_path_is_the_runners_for_the_same_port(tmp_path, cfg):
         np.testing.assert_array_equal(drawn.path, z["final_trajectory"])
     metrics = json.loads((tmp_path / "r" / "metrics.json").read_text())["pi2_new_rcm"]
     assert drawn.numbers["passage_mm"] == pytest.approx(metrics["rcm_passage_mm"], rel=1e-12)
+    # the view's optimum is searched on two threads, the runner's serially: the same passage
+    # step, the cost to Clarabel's tolerance
     assert drawn.numbers["cost_over_optimum"] == pytest.approx(
-        metrics["cost_over_optimum"], rel=1e-9
+        metrics["cost_over_optimum"], rel=1e-7
     )
 
 

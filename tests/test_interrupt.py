@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -176,9 +177,11 @@ def test_ctrl_c_while_the_command_starts_is_one_line(tmp_path, delay):
     _, err = proc.communicate(timeout=30)
     if proc.returncode == -signal.SIGINT:
         # the signal came before the command's guard was in place (Python starting, runpy
-        # importing the package, the module's first lines): killed by it (a shell shows 130),
-        # perhaps with Python's own traceback, but from no frame the guard covers
-        assert 'rcmskill/_cli.py"' not in err and "rcmskill/pipeline" not in err, err
+        # importing the package, the module's first lines, the guard's own module importing
+        # the standard library): killed by it (a shell shows 130), perhaps with Python's own
+        # traceback, but from no frame the guard covers (its function, the command's modules)
+        assert not re.search(r'rcmskill/_cli\.py", line \d+, in (?!<module>)', err), err
+        assert "rcmskill/pipeline" not in err, err
     else:
         assert proc.returncode == 130, err
         assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err

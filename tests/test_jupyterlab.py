@@ -292,7 +292,7 @@ def test_the_explore_view_redraws_when_the_port_slider_moves(lab):
         assert client.finished()
         first = WebDriverWait(b, 120).until(
             lambda b: (v := b.execute_script(_VIEW)) and v["adapted"] and "passage" in v["numbers"]
-            and "verdict" in v["numbers"] and v
+            and "from its run in" in v["numbers"] and v
         )  # fmt: skip
         names = [name for name, _ in first["traces"]]
         assert {"phantom", "demonstrations", "before", "optimum", "adapted", "robot"} <= set(names)
@@ -303,7 +303,7 @@ def test_the_explore_view_redraws_when_the_port_slider_moves(lab):
         readout.send_keys("0.02", Keys.ENTER)
         moved = WebDriverWait(b, 120).until(
             lambda b: (v := b.execute_script(_VIEW)) and v["adapted"] != first["adapted"]
-            and v["numbers"] != first["numbers"] and "verdict" in v["numbers"] and v
+            and v["numbers"] != first["numbers"] and "from its run in" in v["numbers"] and v
         )  # fmt: skip
         assert "Error" not in moved["numbers"], moved["numbers"]
         assert not client.errors()

@@ -375,3 +375,65 @@ def test_the_search_stops_at_a_local_minimum_with_both_neighbours_evaluated(seed
         walk = int(np.abs(start - best).min())  # from the nearest start, one step a solve
         bound = 2 * np.log2(hi + 2) + 4 if kind == "convex" else walk + 3
         assert len(found) <= len(start) + bound
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_the_two_wide_search_stops_at_a_local_minimum_in_fewer_rounds(seed):
+    """Two steps a round (``many``): the same stop rule and, on a bowl, the same minimum as the
+    serial walk, in fewer rounds than the serial walk's solves; ``on_round`` after each."""
+    rng = np.random.default_rng(100 + seed)
+    lo, hi = 0, int(rng.integers(5, 400))
+    kind = ("walk", "convex", "kinked")[seed % 3]
+    t0 = rng.uniform(lo, hi)
+    if kind == "walk":
+        values = rng.standard_normal(hi + 1).cumsum()
+    elif kind == "convex":
+        values = np.abs(np.arange(hi + 1) - t0) ** rng.uniform(1.5, 2.5)
+    else:
+        values = np.abs(np.arange(hi + 1) - t0) ** rng.uniform(0.5, 1.0)
+    start = [int(rng.integers(lo, hi + 1))]
+    rounds, batches = [], []
+
+    def many(steps):
+        batches.append(list(steps))
+        return [float(values[t]) for t in steps]
+
+    found = optimum._descend(
+        lambda t: float(values[t]), lo, hi, start, {}, many=many,
+        on_round=lambda v: rounds.append(len(v)),
+    )  # fmt: skip
+    serial = optimum._descend(lambda t: float(values[t]), lo, hi, start, {})
+    best = min(found, key=found.get)
+    for t in (best - 1, best + 1):
+        if lo <= t <= hi:
+            assert t in found and found[t] >= found[best]
+    assert all(found[t] == values[t] for t in found)
+    assert all(len(b) <= 2 for b in batches) and any(len(b) == 2 for b in batches)
+    assert rounds == sorted(rounds) and rounds[-1] == len(found)  # once a round, growing
+    if kind != "walk":
+        assert best == min(serial, key=serial.get) == int(np.argmin(values))
+        assert len(rounds) < len(serial) or len(serial) <= 2
+
+
+def test_two_workers_find_the_serial_optimum_and_the_callback_sees_it_and_can_stop_it():
+    problem = new_rcm_like()
+    serial = optimum.solve(problem)
+    seen = []
+    both = optimum.solve(problem, workers=2, callback=lambda *a: seen.append(a))
+    assert both.passage_step == serial.passage_step
+    assert both.cost == pytest.approx(serial.cost, rel=1e-7)
+    steps = [s for s, _, _ in seen]
+    costs = [c for _, c, _ in seen]
+    assert costs == sorted(costs, reverse=True) and steps[-1] == both.passage_step
+    np.testing.assert_array_equal(seen[-1][2], both.theta)
+
+    class Newer(Exception):
+        pass
+
+    def stop(step, cost, theta):
+        raise Newer
+
+    with pytest.raises(Newer):
+        optimum.solve(problem, workers=2, callback=stop)
+    with pytest.raises(ValueError, match="workers must be an integer >= 1, got 0"):
+        optimum.solve(problem, workers=0)

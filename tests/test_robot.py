@@ -330,6 +330,26 @@ def test_metrics_are_the_same_for_the_same_input_and_timings_are_apart(run_b):
     assert set(timings).isdisjoint(run_b.metrics())
 
 
+def test_a_plan_is_the_runs_joint_path_and_its_verdict_before_the_physics(run_b):
+    X, port = PATHS["b"]
+    plan = robot.plan(X, port, phantom=PHANTOM, settings=SETTINGS)
+    np.testing.assert_array_equal(plan.q, run_b.q_planned)
+    m = plan.metrics()
+    assert m["contacts"] == 0 and m["at_limit"] == 0
+    assert m["joint_margin_deg"] > 0
+    # executed from the plan: the very run (no inverse kinematics again)
+    again = robot.run(X, port, phantom=PHANTOM, settings=SETTINGS, plan=plan)
+    np.testing.assert_array_equal(again.q, run_b.q)
+    assert again.ik_time == plan.ik_time
+    with pytest.raises(ValueError, match="plan was made for another path, port or robot"):
+        robot.run(X, port, phantom=PHANTOM, settings=settings(substeps=10), plan=plan)
+    # a tool too short: the wrist enters the port, in the plan as in the run
+    short = settings(tool_length=0.06)
+    planned = robot.plan(X, port, phantom=PHANTOM, settings=short).metrics()["contacts"]
+    executed = robot.run(X, port, phantom=PHANTOM, settings=short).metrics()["contacts"]
+    assert planned > 0 and executed > 0
+
+
 @pytest.mark.parametrize(("name", "case"), [("lwr4plus", "a"), ("iiwa", "b")])
 def test_run_tracks_and_keeps_the_shaft_in_the_port(name, case):
     m = run_of(name, case).metrics()

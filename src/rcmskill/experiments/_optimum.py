@@ -15,7 +15,7 @@ from ._common import _skill_key
 __all__ = ["solve_optimum"]
 
 
-def solve_optimum(cfg, task: str, problem, cache=None) -> dict:
+def solve_optimum(cfg, task: str, problem, cache=None, *, workers: int = 1, callback=None) -> dict:
     """The optimum of a task's own cost, cached per run (one solve per task and port).
 
     Parameters
@@ -28,6 +28,9 @@ def solve_optimum(cfg, task: str, problem, cache=None) -> dict:
         The task (its port is ``cfg.rcm.new`` for ``new_rcm``).
     cache : path, optional
         The run's cache folder.
+    workers, callback
+        As for :func:`rcmskill.learning.optimum.solve` (``workers`` other than 1 is part of
+        the cache's key: its search may end at another local minimum).
 
     Returns
     -------
@@ -39,7 +42,7 @@ def solve_optimum(cfg, task: str, problem, cache=None) -> dict:
     def compute():
         from ..learning import optimum
 
-        opt = optimum.solve(problem)
+        opt = optimum.solve(problem, workers=workers, callback=callback)
         return {
             "cost": opt.cost,
             "theta": opt.theta,
@@ -58,5 +61,7 @@ def solve_optimum(cfg, task: str, problem, cache=None) -> dict:
             return {k: (z[k] if z[k].ndim else z[k].item()) for k in z.files}
 
     extra = asdict(cfg.pi2) | {"rcm_new": cfg.rcm.new, "start": cfg.start}
+    if workers != 1:
+        extra["workers"] = int(workers)
     digest = key(_skill_key(cfg), task, json.dumps(extra, sort_keys=True, default=str))
     return Cache(cache).get(f"optimum_{task}", digest, compute, dump, load)

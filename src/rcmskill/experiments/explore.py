@@ -15,8 +15,15 @@ that port (:func:`rcmskill.experiments.new_rcm_problem`). The path is
 
 Its numbers are the other notebooks': the passage and the goal error (mm), the cost over the
 task's optimum, the largest distance from the line broken at the port (mm), and whether the robot
-executes it (:func:`rcmskill.sim.robot.run`; else why not). Nothing here draws: the explore app
-(:mod:`rcmskill.pipeline.explore`) and :func:`rcmskill.figures.interactive` do.
+executes it, in two stages: the plan (:func:`rcmskill.sim.robot.plan`: reach, joint limits and
+contacts of the planned postures, a tenth of a second) and the physics run
+(:func:`rcmskill.sim.robot.run` of that plan: the executed verdict and tracking). Nothing here
+draws: the explore app (:mod:`rcmskill.pipeline.explore`) and
+:func:`rcmskill.figures.interactive` do.
+
+The optimum is searched with two threads (``workers``, :func:`rcmskill.learning.optimum.solve`),
+the view's two cores; the saved results' optimum is the serial search's, which ends at the same
+passage step on the ports measured (its cost the same to Clarabel's tolerance).
 """
 
 from __future__ import annotations
@@ -74,9 +81,13 @@ class Explored:
     optimum_path : ndarray, shape (n_steps, 3)
     numbers : dict
         ``passage_mm``, ``goal_mm``, ``cost``, ``optimum``, ``cost_over_optimum``,
-        ``line_distance_max_mm``; after :meth:`Explorer.execute` also ``robot`` (True when the
-        robot executes it), ``robot_reason`` (why not, '' if it does), ``tip_rms_mm``,
-        ``shaft_rcm_mm``, ``joint_margin_deg``, ``contacts``.
+        ``line_distance_max_mm``; after :meth:`Explorer.plan` also ``robot`` (True when the
+        robot can execute it), ``robot_reason`` (why not, '' if it can) and ``robot_stage``
+        (``planned``); after :meth:`Explorer.execute` the executed run's verdict in those
+        (``robot_stage`` ``executed``) and ``tip_rms_mm``, ``shaft_rcm_mm``,
+        ``joint_margin_deg``, ``contacts``.
+    plan : rcmskill.sim.robot.RobotPlan or None
+        The joint path (:meth:`Explorer.plan`).
     robot : rcmskill.sim.robot.RobotRun or None
         The executed run (:meth:`Explorer.execute`).
     """
@@ -87,6 +98,7 @@ class Explored:
     path: np.ndarray
     optimum_path: np.ndarray
     numbers: dict
+    plan: object = field(default=None, repr=False)
     robot: object = field(default=None, repr=False)
 
 
@@ -97,10 +109,13 @@ class Explorer:
     ----------
     cfg : rcmskill.pipeline.config.Config
         The checked config (its ``rcm_map.extent`` bounds the offsets).
+    workers : int
+        Threads of the optimum's search over the passage step.
     """
 
-    def __init__(self, cfg) -> None:
+    def __init__(self, cfg, workers: int = 2) -> None:
         self.cfg = cfg
+        self.workers = int(workers)
         self.phantom = phantom_of(cfg)
         self.origin = np.asarray(cfg.rcm.original, dtype=float)
         self.extent = np.asarray(cfg.rcm_map.extent, dtype=float)
@@ -135,14 +150,23 @@ class Explorer:
             self._skills[seed] = learn(dataclasses.replace(self.cfg, seed=int(seed)))
         return self._skills[seed]
 
-    def optimum(self, cfg, learned: Learned, problem) -> dict:
-        """The task's optimum (solved once per seed and port)."""
+    def optimum(self, cfg, learned: Learned, problem, searching=None) -> dict:
+        """The task's optimum (solved once per seed and port); ``searching`` as for
+        :meth:`compute`."""
         key = (int(cfg.seed), tuple(cfg.rcm.new))
         if key not in self._optima:
-            self._optima[key] = solve_optimum(cfg, "new_rcm", problem)
+            callback = None
+            if searching is not None:
+
+                def callback(step, cost, theta):
+                    searching(step, cost, problem.rollout(np.asarray(theta)[None]).X[0])
+
+            self._optima[key] = solve_optimum(
+                cfg, "new_rcm", problem, workers=self.workers, callback=callback
+            )
         return self._optima[key]
 
-    def compute(self, choice: Choice, callback=None) -> Explored:
+    def compute(self, choice: Choice, callback=None, searching=None) -> Explored:
         """The path and numbers of ``choice``.
 
         Parameters
@@ -152,6 +176,10 @@ class Explorer:
             ``callback(update, n_updates, mean_cost)`` after every update of a learner
             (:meth:`rcmskill.learning.base.Learner.run`); an exception it raises stops the run,
             which is how a newer choice cancels this one.
+        searching : callable, optional
+            ``searching(passage_step, convex_cost, path)`` with the best path so far after
+            each round of the optimum's search (a port not solved before); an exception it
+            raises stops the search.
         """
         if choice.learner not in LEARNERS:
             raise ValueError(f"learner={choice.learner!r} must be one of {list(LEARNERS)}")
@@ -159,7 +187,7 @@ class Explorer:
         learned = self.skill(choice.seed)
         port = np.asarray(cfg.rcm.new, dtype=float)
         problem = new_rcm_problem(cfg, learned)
-        optimum = self.optimum(cfg, learned, problem)
+        optimum = self.optimum(cfg, learned, problem, searching)
         if choice.learner == "optimum":
             path, cost = np.asarray(optimum["path"]), float(optimum["cost"])
         elif choice.learner == "pi2":
@@ -192,27 +220,59 @@ class Explorer:
             choice, port, before, np.asarray(path), np.asarray(optimum["path"]), numbers
         )
 
-    def execute(self, explored: Explored) -> Explored:
-        """Run the adapted path on the robot; its numbers (or why it cannot) into ``numbers``."""
+    def plan(self, explored: Explored) -> Explored:
+        """Plan the adapted path on the robot (no physics): whether it can execute it, and why
+        not (reach, joint limits, contact of the planned postures), into ``numbers``."""
         from ..sim import robot  # PyBullet only where the robot is needed
 
         n = explored.numbers
         cfg = self.config(explored.choice)
         try:
-            run = robot.run(explored.path, explored.port, phantom=self.phantom, settings=cfg.robot)
+            plan = robot.plan(
+                explored.path, explored.port, phantom=self.phantom, settings=cfg.robot
+            )
         except ValueError as e:  # no posture reaches the path, or the path misses the port
-            n.update(robot=False, robot_reason=str(e))
-            explored.robot = None
+            n.update(robot=False, robot_reason=str(e), robot_stage="planned")
+            explored.plan = explored.robot = None
             return explored
+        m = plan.metrics()
+        reasons = []
+        if m["at_limit"] > 0:
+            reasons.append(f"a joint is held at its limit in {m['at_limit']} samples")
+        if m["contacts"] > 0:
+            reasons.append(f"the arm touches the phantom or the table in {m['contacts']} samples")
+        n.update(robot=not reasons, robot_reason="; ".join(reasons), robot_stage="planned")
+        explored.plan = plan
+        return explored
+
+    def execute(self, explored: Explored) -> Explored:
+        """Run the adapted path on the robot (its plan, :meth:`plan`, first if not made); its
+        numbers (or why it cannot) into ``numbers``."""
+        from ..sim import robot  # PyBullet only where the robot is needed
+
+        if explored.numbers.get("robot_stage") is None:
+            self.plan(explored)
+        n = explored.numbers
+        if explored.plan is None:  # the plan found no posture: nothing to execute
+            return explored
+        cfg = self.config(explored.choice)
+        run = robot.run(
+            explored.path,
+            explored.port,
+            phantom=self.phantom,
+            settings=cfg.robot,
+            plan=explored.plan,
+        )
         m = run.metrics()
         reasons = []
         if m["joint_margin_deg"] <= 0:
             reasons.append(f"a joint leaves its limits by {-m['joint_margin_deg']:.1f} deg")
         if m["contacts"] > 0:
-            reasons.append(f"{m['contacts']} contacts of the arm with the phantom or the table")
+            reasons.append(f"the arm touches the phantom or the table in {m['contacts']} samples")
         n.update(
             robot=not reasons,
             robot_reason="; ".join(reasons),
+            robot_stage="executed",
             tip_rms_mm=float(m["tip_rms_mm"]),
             shaft_rcm_mm=float(m["shaft_rcm_max_mm"]),
             joint_margin_deg=float(m["joint_margin_deg"]),

@@ -87,7 +87,10 @@ How it is written (each a measured saving, docs/benchmark.md)
    wavy (local minima some 32 steps apart on the paper's task, about the spacing of the basis
    centres: 466, 498 and 530 on seed 0, 0.8 % and 0.2 % apart), so the search finds the best
    step of the basin it starts in; ``scan_costs`` keeps the coarse values, which show whether
-   another basin is lower.
+   another basin is lower. With ``workers=2`` (:func:`solve`) each round of the walk solves two
+   steps side by side, each thread with its own copy of the model (Clarabel releases the GIL):
+   about 1.6 times faster on two cores, for an interactive view; the saved results use the
+   serial walk.
 
 Not used: the sparse (MPC-style) form
 -------------------------------------
@@ -833,7 +836,9 @@ def _parabola_vertex(a, b, c, fa, fb, fc) -> float | None:
     return b - 0.5 * ((b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)) / den
 
 
-def _descend(f, lo, hi, start, values, prefer=None, max_evals=200, max_jump=16):
+def _descend(
+    f, lo, hi, start, values, prefer=None, max_evals=200, max_jump=16, many=None, on_round=None
+):
     """From the steps ``start``, walk to an integer local minimum of ``f`` on ``lo..hi``.
 
     At the best step ``b`` so far: when neither neighbour is known, the one ``prefer(b)``
@@ -843,20 +848,37 @@ def _descend(f, lo, hi, start, values, prefer=None, max_evals=200, max_jump=16):
     landed lower, and so on: a long slope is crossed in a few jumps; the missing neighbour
     follows if the jump lands higher). Stops when both neighbours of the best step are
     evaluated and none is lower: ``b`` is then a local minimum on the integers.
+
+    With ``many`` (``many(steps)`` values a list of steps at once, e.g. on two cores) each
+    round values the step the serial walk takes and the one it would most likely take next:
+    the other neighbour, or the step beyond the one it takes (after a jump, the step that
+    continues the slope: the next parabola's third point). The stop rule is the same, so the
+    walk still ends at a local minimum with both neighbours valued, in fewer rounds (not
+    always at the serial walk's minimum on a wavy objective). ``on_round(values)`` is called
+    after each round.
     """
-    for t in start:
-        if lo <= t <= hi and t not in values:
-            values[t] = f(t)
+
+    def value(steps):
+        steps = [t for t in dict.fromkeys(steps) if lo <= t <= hi and t not in values]
+        if many is None or len(steps) < 2:
+            for t in steps:
+                values[t] = f(t)
+        else:
+            values.update(zip(steps, many(steps), strict=True))
+        if on_round is not None:
+            on_round(values)
+
+    value(list(start) + ([start[0] - 1] if many is not None and len(start) == 1 else []))
     streak = 0  # jumps in a row that landed lower
     while len(values) < max_evals:
         b = min(values, key=values.get)
         missing = [x for x in (b - 1, b + 1) if lo <= x <= hi and x not in values]
         if not missing:
             return values
-        jumped = False
+        jumped, spare = False, None
         if len(missing) == 2:
             d = prefer(b) if prefer is not None else -1
-            t = b + d
+            t, spare = b + d, b - d
         else:
             t = missing[0]
             d = t - b
@@ -872,10 +894,43 @@ def _descend(f, lo, hi, start, values, prefer=None, max_evals=200, max_jump=16):
                     cand = b + d * jump
                     if lo <= cand <= hi and cand not in values:
                         t, jumped = cand, True
-        values[t] = f(t)
+            spare = t + d
+        value([t] + ([spare] if many is not None else []))
         if jumped:  # the steps between jumps (a neighbour's) leave the streak as it is
             streak = streak + 1 if values[t] < values[b] else 0
     raise RuntimeError(f"the search over t* did not settle in {max_evals} solves")
+
+
+def _clone(model):
+    """A copy of ``model`` with a solver of its own (the maps shared, read only; the slopes
+    shared, so that the search reads every copy's)."""
+    m = copy.copy(model)
+    m.stats = {k: [] for k in model.stats}
+    m._solver, m._pattern, m.window_centre = None, None, None
+    return m
+
+
+def _threads(models, solutions, max_reassign):
+    """``many(steps)`` for :func:`_descend`: step ``i`` of a round solved by ``models[i]``
+    (a fixed assignment, so the same call gives the same numbers), in threads."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(m, t):
+        solutions[t] = m.evaluate(t, max_reassign)
+        return solutions[t][2]
+
+    def many(steps):
+        out = []
+        for i in range(0, len(steps), len(models)):
+            chunk = steps[i : i + len(models)]
+            pool = ThreadPoolExecutor(len(chunk))
+            try:
+                out += list(pool.map(one, models[: len(chunk)], chunk))
+            finally:  # on Ctrl-C, do not wait for the other solve
+                pool.shutdown(wait=False, cancel_futures=True)
+        return out
+
+    return many
 
 
 def _coarse(model, grid, subsample):
@@ -896,6 +951,8 @@ def solve(
     n_coarse: int = 5,
     max_reassign: int = 10,
     solver_options: dict | None = None,
+    workers: int = 1,
+    callback=None,
 ) -> Optimum:
     """The optimum of ``problem``'s cost over its parameters, keeping its constraints.
 
@@ -914,6 +971,17 @@ def solve(
         0 keeps the split at ``t*``.
     solver_options : dict, optional
         Clarabel settings over :data:`SOLVER_DEFAULTS`.
+    workers : int
+        Threads that solve steps of the search over ``t*`` side by side (Clarabel releases
+        the GIL), each with its own copy of the model: 2 values the next two steps a walk may
+        need in each round (:func:`_descend`), for an interactive view on two cores. 1, the
+        default, is the serial walk every saved result is made with; 2 ends at a local
+        minimum too, as a rule the same one, in fewer rounds.
+    callback : callable, optional
+        ``callback(passage_step, convex_cost, theta)`` with the best step so far after each
+        round of the search over ``t*`` (not called without a search): to show the search as
+        it goes; an exception it raises stops the search (how a newer choice in an
+        interactive view cancels an older one).
 
     Returns
     -------
@@ -938,10 +1006,13 @@ def solve(
     (1381907.1..., 498, 4)
     """
     start_time = time.perf_counter()
+    if not (isinstance(workers, (int, np.integer)) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     model, solutions, evaluate = _begin(
         _Model, problem, passage_step, n_coarse, max_reassign, solver_options
     )
     N = model.N
+    clones = [_clone(model) for _ in range(int(workers) - 1)]
 
     def prefer(t):
         """The neighbour the first-order model says is lower: the via dual's slope plus the
@@ -968,18 +1039,29 @@ def solve(
         best, steps = fixed
     else:
         grid = [int(round(x)) for x in np.linspace(0, N - 1, n_coarse + 2)[1:-1]]
+        many = _threads([model, *clones], solutions, max_reassign) if clones else None
         if N >= SURROGATE_STEPS:
             coarse_values = _coarse(model, grid, (100, 10))
-            values = _descend(
-                evaluate, 0, N - 1, [min(coarse_values, key=coarse_values.get)], {}, prefer=prefer
-            )
+            start, values = [min(coarse_values, key=coarse_values.get)], {}
         else:  # exactly valued: the search starts from the best of them
-            values = {t: evaluate(t) for t in grid}
-            values = _descend(
-                evaluate, 0, N - 1, [min(values, key=values.get)], values, prefer=prefer
-            )
+            values = many(grid) if many is not None else [evaluate(t) for t in grid]
+            values = dict(zip(grid, values, strict=True))
+            start = [min(values, key=values.get)]
+
+        def on_round(values):
+            if callback is not None:
+                b = min(values, key=values.get)
+                callback(b, values[b], solutions[b][0])
+
+        values = _descend(
+            evaluate, 0, N - 1, start, values, prefer=prefer, many=many, on_round=on_round
+        )
         best = min(values, key=values.get)
         steps = np.array(list(values), dtype=int)
+    for clone in clones:  # one report of every solve
+        for k, v in clone.stats.items():
+            if isinstance(v, list):
+                model.stats[k] += v
     solver = {
         **{k: np.asarray(v) for k, v in model.stats.items()},
         "name": "CLARABEL",

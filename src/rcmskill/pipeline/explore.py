@@ -11,8 +11,10 @@ few samples of that run, from its own link frames.
 
 Every change is computed by :class:`rcmskill.experiments.explore.Explorer` (the other notebooks'
 functions) in a thread of its own, so that the view stays live: a learner shows its progress,
-and a newer change cancels an older one at the older's next update (the learner's callback
-raises). The path and numbers are drawn first, the robot's verdict when its run is done.
+the optimum's search its best path so far after each round, and a newer change cancels an
+older one at the older's next update or round (the callback raises). The path and numbers are
+drawn first, then the robot's verdict from its plan (reach, joint limits, contact of the
+planned postures), then the executed run's verdict and tracking.
 """
 
 from __future__ import annotations
@@ -34,6 +36,16 @@ class _Stale(Exception):
 
 def _row(label: str, value: str) -> str:
     return f"<tr><td style='padding-right:1em'>{label}</td><td><b>{value}</b></td></tr>"
+
+
+def _status(learner: str, timings: dict, then: str = "") -> str:
+    """The status line of a choice: its stages' times so far, then what comes next."""
+    done = [f"drawn in {timings['drawn_s']:.1f} s"]
+    if "verdict_s" in timings:
+        done.append(f"the robot's verdict from its plan in {timings['verdict_s']:.1f} s")
+    if "robot_s" in timings:
+        done.append(f"from its run in {timings['robot_s']:.1f} s")
+    return f"{html.escape(learner)}: " + ", ".join(done) + then
 
 
 class ExploreApp:
@@ -68,7 +80,7 @@ class ExploreApp:
 
         self.x = slider("port Δx (m)", start[0], ex)
         self.y = slider("port Δy (m)", start[1], ey)
-        self.x.description_tooltip = self.y.description_tooltip = (
+        self.x.tooltip = self.y.tooltip = (
             "the new port's offset from rcm.original in the upper wall's plane"
         )
         self.learner = w.Dropdown(options=list(LEARNERS), value=learner, description="learner")
@@ -96,7 +108,9 @@ class ExploreApp:
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None
         self.result = None
-        #: Seconds of the last choice: to the drawn path and numbers, and to the robot's verdict.
+        #: Seconds of the last choice, from the change: ``first_s`` (the search's first path,
+        #: a port not solved before), ``drawn_s`` (the path and numbers), ``verdict_s`` (the
+        #: robot's verdict from its plan), ``robot_s`` (the executed run's).
         self.timings: dict[str, float] = {}
         for control in (self.x, self.y, self.learner, self.budget, self.seed):
             control.observe(lambda change: self.update(), names="value")
@@ -121,12 +135,32 @@ class ExploreApp:
         self._thread = thread
         thread.start()
         if wait:
-            thread.join()
+            self.wait()
 
     def wait(self, timeout: float | None = None) -> None:
-        """Wait for the latest choice's work (and its robot run) to finish."""
-        if self._thread is not None:
-            self._thread.join(timeout)
+        """Wait for the latest choice's work (and its robot run) to finish. An interrupt while
+        waiting (Ctrl-C, the kernel's interrupt) cancels that work, which stops at its next
+        update or round, and is raised."""
+        if self._thread is None:
+            return
+        end = None if timeout is None else time.monotonic() + timeout
+        try:
+            # in slices: a join that waits for good is not woken by an interrupt
+            while self._thread.is_alive():
+                left = 0.1 if end is None else min(0.1, end - time.monotonic())
+                if left <= 0:
+                    return
+                self._thread.join(left)
+        except KeyboardInterrupt:
+            self.cancel()
+            raise
+
+    def cancel(self) -> None:
+        """Drop the current choice's work: it stops at its next update or round."""
+        with self._lock:
+            self._generation += 1
+        self.progress.bar_style = "warning"
+        self.status.value = "stopped"
 
     def _current(self, generation: int) -> None:
         if generation != self._generation:
@@ -134,6 +168,7 @@ class ExploreApp:
 
     def _work(self, generation: int, choice: Choice) -> None:
         t0 = time.perf_counter()
+        timings: dict[str, float] = {}
         self.progress.value, self.progress.bar_style = 0.0, "info"
         self.status.value = f"computing {html.escape(choice.learner)}..."
 
@@ -141,23 +176,35 @@ class ExploreApp:
             self._current(generation)
             self.progress.value = update / n_updates
 
-        try:
-            result = self.explorer.compute(choice, callback=callback)
+        def searching(step, cost, path):
             self._current(generation)
-            drawn = time.perf_counter() - t0
+            if self._draw_path(path):
+                timings.setdefault("first_s", time.perf_counter() - t0)
+            self.status.value = (
+                f"the optimum: searching the passage step, best so far t* = {step} "
+                f"({time.perf_counter() - t0:.1f} s)..."
+            )
+
+        try:
+            result = self.explorer.compute(choice, callback=callback, searching=searching)
+            self._current(generation)
+            timings["drawn_s"] = time.perf_counter() - t0
             self.result = result
             self._draw(result)
-            self.status.value = f"{choice.learner}: drawn in {drawn:.1f} s; the robot runs..."
-            self.explorer.execute(result)
-            self._current(generation)
-            self.timings = {"drawn_s": drawn, "robot_s": time.perf_counter() - t0}
-            self._show_numbers(result)
+            self.status.value = _status(choice.learner, timings, "; the robot plans...")
+            stages = (
+                ("verdict_s", self.explorer.plan, "; the robot runs..."),
+                ("robot_s", self.explorer.execute, ""),
+            )
+            for key, stage, then in stages:
+                stage(result)
+                self._current(generation)
+                timings[key] = time.perf_counter() - t0
+                self.timings = dict(timings)
+                self._show_numbers(result)
+                self.status.value = _status(choice.learner, timings, then)
             self._draw_robot()
             self.progress.value, self.progress.bar_style = 1.0, "success"
-            self.status.value = (
-                f"{choice.learner}: drawn in {drawn:.1f} s, the robot's verdict in "
-                f"{self.timings['robot_s']:.1f} s"
-            )
         except _Stale:
             return
         except Exception as e:  # noqa: BLE001 - shown, never swallowed
@@ -213,6 +260,18 @@ class ExploreApp:
             self._frame(new)
         self._show_numbers(result)
 
+    def _draw_path(self, path) -> bool:
+        """Put ``path`` into the adapted path's trace, if the view has one (True then)."""
+        from ..figures.interactive import _lines
+
+        trace = next((t for t in self.figure.data if t.name == "adapted"), None)
+        if trace is None:
+            return False
+        xs, ys, zs = _lines([np.asarray(path)])
+        with self.figure.batch_update():
+            trace.x, trace.y, trace.z = xs, ys, zs
+        return True
+
     def _draw_robot(self) -> None:
         from ..figures.interactive import _lines, arm_segments
         from ..sim.robot.render import key_samples
@@ -246,6 +305,8 @@ class ExploreApp:
         ]
         if "robot" in n:
             verdict = "executes it" if n["robot"] else "cannot: " + html.escape(n["robot_reason"])
+            if n.get("robot_stage") == "planned" and result.plan is not None:
+                verdict = ("can execute it" if n["robot"] else verdict) + " (planned; it runs...)"
             rows.append(_row("robot", verdict))
             if "tip_rms_mm" in n:
                 rows.append(_row("robot tip RMS (mm)", f"{n['tip_rms_mm']:.3f}"))

@@ -267,7 +267,7 @@ def _optimum_rows(repeats: int) -> list[dict]:
     skills = [learn_skill(demos.synthesize(seed=s), goal=GOAL, seed=s) for s in (0, 1, 2)]
     rows = []
     for task, target in OPTIMUM_TARGETS.items():
-        ours, peer, agree = [], [], []
+        ours, peer, agree, two, agree2 = [], [], [], [], []
         for seed, skill in enumerate(skills):
             problem = (
                 tasks.new_problem(skill)
@@ -282,13 +282,24 @@ def _optimum_rows(repeats: int) -> list[dict]:
             def reference(p=problem, found=found):
                 found["reference"] = _optimum_cvxpy.solve(p)
 
+            def threads(p=problem, found=found):
+                found["threads"] = optimum.solve(p, workers=2)
+
             if seed == 0:  # the times: seed 0's task, median of n
                 ours.append(_timed(fast, n))
                 peer.append(_timed(reference, n))
+                if task == "new_rcm":
+                    two.append(_timed(threads, n))
             else:
                 fast(), reference()
+                if task == "new_rcm":
+                    threads()
             a, b = found["fast"], found["reference"]
             agree.append((abs(a.cost - b.cost) / abs(b.cost), a.passage_step == b.passage_step))
+            if task == "new_rcm":
+                c = found["threads"]
+                rel = abs(c.cost - a.cost) / abs(a.cost)
+                agree2.append((rel, c.passage_step == a.passage_step))
         worst = max(d for d, _ in agree)
         same_step = all(same for _, same in agree)
         what = (
@@ -306,6 +317,21 @@ def _optimum_rows(repeats: int) -> list[dict]:
                 max_s=target,
             )
         )
+        if two:
+            worst = max(d for d, _ in agree2)
+            same_step = all(same for _, same in agree2)
+            rows.append(
+                _row(
+                    f"optimum_{task}_two_threads",
+                    f"the same on two threads (workers=2, the explore view's; the saved results "
+                    f"are the serial search's): against the serial on seeds 0-2 |J - J_1| / J_1 "
+                    f"<= {worst:.1e}, the same passage step: {'yes' if same_step else 'NO'}",
+                    two[0],
+                    "the serial search (workers=1), same problem",
+                    ours[0],
+                    max_s=target,
+                )
+            )
     return rows
 
 
@@ -439,9 +465,9 @@ EXPLORE_TARGET = 2.0
 
 
 def _explore_rows(grid: int = 3) -> list[dict]:
-    """The explore view's computation of one port change (the optimum of a port not seen
-    before, then the robot's run), over a ``grid`` x ``grid`` of ports over ``rcm_map.extent``
-    (the skill learned first, as the view does once)."""
+    """The explore view's computation of one port change, as the view makes it (the optimum of
+    a port not seen before on two threads, the robot's plan, then its run), over a ``grid`` x
+    ``grid`` of ports over ``rcm_map.extent`` (the skill learned first, as the view does once)."""
     import dataclasses
 
     from ..experiments.explore import Choice, Explorer
@@ -453,29 +479,51 @@ def _explore_rows(grid: int = 3) -> list[dict]:
     explorer = Explorer(cfg)
     explorer.skill(int(cfg.seed))
     (ex, ey) = cfg.rcm_map.extent
-    drawn, robot = [], []
+    times = {"first": [], "drawn": [], "verdict": [], "robot": []}
     for dx in np.linspace(-ex, ex, grid):
         for dy in np.linspace(-ey, ey, grid):
+            first = []
             t0 = time.perf_counter()
-            result = explorer.compute(Choice((float(dx), float(dy))))
-            drawn.append(time.perf_counter() - t0)
+            result = explorer.compute(
+                Choice((float(dx), float(dy))),
+                searching=lambda *_, first=first, t0=t0: first.append(time.perf_counter() - t0),
+            )
+            times["drawn"].append(time.perf_counter() - t0)
+            times["first"].append(first[0] if first else times["drawn"][-1])
+            explorer.plan(result)
+            times["verdict"].append(time.perf_counter() - t0)
             explorer.execute(result)
-            robot.append(time.perf_counter() - t0)
+            times["robot"].append(time.perf_counter() - t0)
 
-    def over(times) -> str:
-        return f"{sum(t > EXPLORE_TARGET for t in times)} of {len(times)} over the target"
+    def over(name) -> str:
+        t = times[name]
+        return f"median {np.median(t):.2f} s; {sum(x > EXPLORE_TARGET for x in t)} of {len(t)} over"
 
-    what = (
-        f"09_explore, one change of the port with the optimum: the path and numbers drawn, "
-        f"the largest over {grid * grid} ports of rcm_map.extent (median {np.median(drawn):.2f} s;"
-        f" {over(drawn)})"
-    )
     return [
-        _row("explore_change", what, max(drawn), max_s=EXPLORE_TARGET),
+        _row(
+            "explore_change_first",
+            f"09_explore, one change of the port with the optimum: its search's first path "
+            f"drawn, the largest over {grid * grid} ports of rcm_map.extent ({over('first')} "
+            f"{EXPLORE_TARGET:g} s)",
+            max(times["first"]),
+        ),
+        _row(
+            "explore_change",
+            f"the same, the optimum's path and numbers drawn ({over('drawn')} the target)",
+            max(times["drawn"]),
+            max_s=EXPLORE_TARGET,
+        ),
+        _row(
+            "explore_change_verdict",
+            f"the same, until the robot's verdict from its plan: reach, joint limits, contact "
+            f"({over('verdict')} the target)",
+            max(times["verdict"]),
+            max_s=EXPLORE_TARGET,
+        ),
         _row(
             "explore_change_robot",
-            f"the same, until the robot's verdict (median {np.median(robot):.2f} s; {over(robot)})",
-            max(robot),
+            f"the same, until the executed run's verdict and tracking ({over('robot')} the target)",
+            max(times["robot"]),
             max_s=EXPLORE_TARGET,
         ),
     ]
@@ -625,7 +673,22 @@ def main(argv=None) -> None:
 
 def merge_rows(old: list[dict], new: list[dict]) -> list[dict]:
     """``old`` with the rows of ``new`` in place of those of the same name (in ``old``'s order),
-    and ``new``'s other rows after them."""
+    and each other row of ``new`` next to its group: after the row that precedes it in ``new``,
+    else before the first row of ``new`` after it that ``old`` has, else at the end."""
     by_name = {r["name"]: r for r in new}
-    out = [by_name.pop(r["name"], r) for r in old]
-    return out + [r for r in new if r["name"] in by_name]
+    out = [by_name.get(r["name"], r) for r in old]
+    names = [r["name"] for r in out]
+    for i, r in enumerate(new):
+        if r["name"] in names:
+            continue
+        before = [x["name"] for x in new[:i] if x["name"] in names]
+        after = [x["name"] for x in new[i + 1 :] if x["name"] in names]
+        if before:
+            at = names.index(before[-1]) + 1
+        elif after:
+            at = names.index(after[0])
+        else:
+            at = len(out)
+        out.insert(at, r)
+        names.insert(at, r["name"])
+    return out

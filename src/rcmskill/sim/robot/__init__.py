@@ -24,7 +24,7 @@ axis along a path), :mod:`~rcmskill.sim.robot.ik` (inverse kinematics),
 for a real controller).
 """
 
-from .execution import RobotRun, RobotSettings, check_options, run
+from .execution import RobotPlan, RobotRun, RobotSettings, check_options, plan, run
 from .files import robot_files
 from .ik import solve_ik
 from .model import ROBOTS, Arm, RobotModel, bullet, load_robot, reach, urdf_with_tool
@@ -36,6 +36,7 @@ __all__ = [
     "ROBOTS",
     "Arm",
     "RobotModel",
+    "RobotPlan",
     "RobotRun",
     "RobotSettings",
     "bullet",
@@ -43,6 +44,7 @@ __all__ = [
     "check_options",
     "key_samples",
     "load_robot",
+    "plan",
     "rcm_axes",
     "reach",
     "render",

@@ -1,4 +1,5 @@
-"""Executing a tip path on the simulated arm: the settings' checks, the physics run, its record."""
+"""Executing a tip path on the simulated arm: the settings' checks, the plan (inverse kinematics
+and the planned postures' contacts), the physics run, their records."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from .model import pybullet as p
 from .planning import rcm_axes
 from .scene import build_scene
 
-__all__ = ["RobotRun", "RobotSettings", "check_options", "run"]
+__all__ = ["RobotPlan", "RobotRun", "RobotSettings", "check_options", "plan", "run"]
 
 
 @dataclass
@@ -67,6 +68,64 @@ class RobotSettings:
             "[width, height], each an integer in [8, 4096] pixels",
         ),
     )
+
+
+#: How close to a limit (rad) a planned joint counts as at it: the inverse kinematics clamps
+#: every joint 1e-6 rad inside its limits (:func:`~rcmskill.sim.robot.ik.solve_ik`).
+AT_LIMIT = 2e-6
+
+
+@dataclass
+class RobotPlan:
+    """The joint path of a tip path, before any physics: what decides whether the arm can
+    execute it (reach, joint limits, contact of the planned postures), in a tenth of the run's
+    time.
+
+    Attributes
+    ----------
+    tip, axis : ndarray, shape (n, 3)
+        The tip path and the planned unit tool axes (flange to tip), base frame, m.
+    inserted : ndarray of bool, shape (n,)
+        Tip past the incision.
+    rcm : ndarray, shape (3,)
+        The RCM point, m.
+    q : ndarray, shape (n, 7)
+        Planned joint angles, rad (:func:`~rcmskill.sim.robot.ik.solve_ik`).
+    q_limits : ndarray, shape (7, 2)
+        Joint limits, rad.
+    contacts, shaft_contacts : ndarray of int, shape (n,)
+        Contact points of the planned postures with the phantom or table, by links other than
+        the shaft and by the shaft (as :class:`RobotRun` counts the executed ones).
+    settings : RobotSettings
+        The settings it was planned with (:func:`run` executes it only with the same).
+    ik_time : float
+        Seconds spent in the inverse kinematics.
+    """
+
+    tip: np.ndarray
+    axis: np.ndarray
+    inserted: np.ndarray
+    rcm: np.ndarray
+    q: np.ndarray
+    q_limits: np.ndarray
+    contacts: np.ndarray = field(repr=False)
+    shaft_contacts: np.ndarray = field(repr=False)
+    settings: RobotSettings = field(repr=False)
+    ik_time: float = 0.0
+
+    def metrics(self) -> dict[str, float | int]:
+        """``joint_margin_deg`` (smallest distance of a planned joint from its limit),
+        ``at_limit`` (samples with a joint within :data:`AT_LIMIT` of its limit: held there by
+        the inverse kinematics, so the target needs more than the joint's range),
+        ``contacts`` and ``shaft_contacts`` (samples in which the planned posture touches the
+        phantom or table, by anything but the shaft and by the shaft)."""
+        margin = np.minimum(self.q - self.q_limits[:, 0], self.q_limits[:, 1] - self.q)
+        return {
+            "joint_margin_deg": float(np.degrees(margin.min())),
+            "at_limit": int(np.count_nonzero(margin.min(axis=1) <= AT_LIMIT)),
+            "contacts": int(np.count_nonzero(self.contacts)),
+            "shaft_contacts": int(np.count_nonzero(self.shaft_contacts)),
+        }
 
 
 @dataclass
@@ -258,6 +317,106 @@ def _check_path(path: np.ndarray, port: np.ndarray) -> tuple[np.ndarray, np.ndar
     return X, c
 
 
+def _checked(path, port, phantom, settings):
+    """The path, port, phantom and settings of a run, checked (each named)."""
+    X, c = _check_path(path, port)
+    phantom = Phantom() if phantom is None else phantom
+    settings = check_options(RobotSettings() if settings is None else settings, phantom)
+    phantom.check_port(c, "port")
+    phantom.check_goal(X[-1], "path[-1]")
+    miss, _ = closest_approach(X, c)
+    if miss > settings.port_tolerance:
+        raise ValueError(
+            f"the path misses the RCM by {miss * 1e3:.2f} mm "
+            f"(robot.port_tolerance {settings.port_tolerance * 1e3:.2f} mm)"
+        )
+    return X, c, phantom, settings
+
+
+def _load(client, settings, phantom, c):
+    """The arm with its tool and the scene with its port at ``c``, in ``client``."""
+    model = load_robot(
+        client,
+        str(settings.name),
+        tool_length=float(settings.tool_length),
+        tool_diameter=float(settings.tool_diameter),
+    )
+    scene = build_scene(client, phantom, c, cutaway=False)
+    # the base is bolted to the table: no contact between them (it would cost a solver row)
+    p.setCollisionFilterPair(model.body, scene["table"], -1, -1, 0, physicsClientId=client)
+    return model, scene
+
+
+def _count_contacts(client, body, tool, others):
+    """Contact points of ``body`` with the scene, by links other than ``tool`` and by them."""
+    arm = shaft = 0
+    for cp in p.getContactPoints(body, physicsClientId=client):
+        if cp[8] > 0.0 or cp[2] not in others:
+            continue  # not touching (speculative), or not the scene
+        if cp[3] in tool:
+            shaft += 1
+        else:
+            arm += 1
+    return arm, shaft
+
+
+def plan(
+    path: np.ndarray,
+    port: np.ndarray,
+    *,
+    phantom: Phantom | None = None,
+    settings: RobotSettings | None = None,
+    q0: np.ndarray | None = None,
+) -> RobotPlan:
+    """The joint path of a tip path through an RCM and the contacts of its postures, no physics.
+
+    The first half of :func:`run` (the same checks, the same inverse kinematics), then each
+    planned posture set and its contacts with the scene detected: whether the arm reaches the
+    path (else ``ValueError``), within its joint limits, without touching the phantom or the
+    table, known before the physics runs. :func:`run` with ``plan=`` executes it.
+
+    Parameters
+    ----------
+    path, port, phantom, settings, q0
+        As for :func:`run`.
+
+    Returns
+    -------
+    RobotPlan
+
+    Raises
+    ------
+    ValueError
+        As :func:`run`: a bad input (named), a path that misses the port, a sample out of reach.
+    """
+    X, c, phantom, settings = _checked(path, port, phantom, settings)
+    axes, inserted = rcm_axes(X, c)
+    with bullet() as client:
+        model, scene = _load(client, settings, phantom, c)
+        t0 = time.perf_counter()
+        seed = start_posture(model, X[0], axes[0]) if q0 is None else np.asarray(q0, float)
+        q = solve_ik(model, X, axes, seed)
+        ik_time = time.perf_counter() - t0
+        tool, others = {model.shaft, model.tip}, set(scene.values())
+        contacts, shaft_contacts = np.zeros(len(X), dtype=int), np.zeros(len(X), dtype=int)
+        for k in range(len(X)):
+            model.set_q(q[k])
+            p.performCollisionDetection(physicsClientId=client)
+            contacts[k], shaft_contacts[k] = _count_contacts(client, model.body, tool, others)
+    return RobotPlan(
+        tip=X,
+        axis=axes,
+        inserted=inserted,
+        rcm=c,
+        q=q,
+        q_limits=model.q_limits,
+        contacts=contacts,
+        shaft_contacts=shaft_contacts,
+        settings=settings,
+        ik_time=ik_time,
+    )
+
+
 def run(
     path: np.ndarray,
     port: np.ndarray,
@@ -265,6 +424,7 @@ def run(
     phantom: Phantom | None = None,
     settings: RobotSettings | None = None,
     q0: np.ndarray | None = None,
+    plan: RobotPlan | None = None,
 ) -> RobotRun:
     """Execute a tip path through an RCM on a simulated arm.
 
@@ -291,34 +451,40 @@ def run(
     q0 : ndarray, shape (7,), optional
         Start of the IK search for the first sample (default: the best of a few elbow-up seeds,
         :func:`~rcmskill.sim.robot.ik.start_posture`).
+    plan : RobotPlan, optional
+        The joint path :func:`plan` found for this path, port and settings: executed as it is
+        (no inverse kinematics again; the same run as without it).
 
     Returns
     -------
     run : RobotRun
+
+    Raises
+    ------
+    ValueError
+        A bad input (named), a path that misses the port, a sample out of reach, or a ``plan``
+        made for another path, port or settings.
     """
-    X, c = _check_path(path, port)
-    phantom = Phantom() if phantom is None else phantom
-    settings = check_options(RobotSettings() if settings is None else settings, phantom)
-    phantom.check_port(c, "port")
-    phantom.check_goal(X[-1], "path[-1]")
-    miss, _ = closest_approach(X, c)
-    if miss > settings.port_tolerance:
-        raise ValueError(
-            f"the path misses the RCM by {miss * 1e3:.2f} mm "
-            f"(robot.port_tolerance {settings.port_tolerance * 1e3:.2f} mm)"
-        )
+    X, c, phantom, settings = _checked(path, port, phantom, settings)
+    if plan is not None and not (
+        plan.tip.shape == X.shape
+        and np.array_equal(plan.tip, X)
+        and np.array_equal(plan.rcm, c)
+        and plan.settings == settings
+    ):
+        raise ValueError("plan was made for another path, port or robot settings")
     robot, rate, substeps = str(settings.name), float(settings.rate), int(settings.substeps)
     tool_length, tool_diameter = float(settings.tool_length), float(settings.tool_diameter)
     axes, inserted = rcm_axes(X, c)
     with bullet() as client:
-        model = load_robot(client, robot, tool_length=tool_length, tool_diameter=tool_diameter)
-        scene = build_scene(client, phantom, c, cutaway=False)
-        # the base is bolted to the table: no contact between them (it would cost a solver row)
-        p.setCollisionFilterPair(model.body, scene["table"], -1, -1, 0, physicsClientId=client)
+        model, scene = _load(client, settings, phantom, c)
         t0 = time.perf_counter()
-        seed = start_posture(model, X[0], axes[0]) if q0 is None else np.asarray(q0, float)
-        q_plan = solve_ik(model, X, axes, seed)
-        ik_time = time.perf_counter() - t0
+        if plan is None:
+            seed = start_posture(model, X[0], axes[0]) if q0 is None else np.asarray(q0, float)
+            q_plan = solve_ik(model, X, axes, seed)
+            ik_time = time.perf_counter() - t0
+        else:
+            q_plan, ik_time = plan.q, plan.ik_time
 
         dt = 1.0 / (rate * substeps)
         p.setPhysicsEngineParameter(
@@ -358,13 +524,7 @@ def run(
                     )
                     p.stepSimulation(physicsClientId=client)
                 states.append(p.getJointStates(body, joints, physicsClientId=client))
-                for cp in p.getContactPoints(body, physicsClientId=client):
-                    if cp[8] > 0.0 or cp[2] not in others:
-                        continue  # not touching (speculative), or not the scene
-                    if cp[3] in tool:
-                        shaft_contacts[k] += 1
-                    else:
-                        contacts[k] += 1
+                contacts[k], shaft_contacts[k] = _count_contacts(client, body, tool, others)
             wall = time.perf_counter() - t0
         finally:
             if gc_was_on:
