@@ -98,6 +98,13 @@ def test_a_change_is_drawn_as_the_search_goes_then_judged_by_the_plan_then_run(v
     newer port cancels an older port's search at its next round."""
     drawn = []
     view._draw_path = lambda path, draw=view._draw_path: drawn.append(path) or draw(path)
+    try:
+        _drawn_as_it_goes(view, drawn)
+    finally:
+        del view._draw_path
+
+
+def _drawn_as_it_goes(view, drawn):
     view.x.value = -0.02  # one change (the slider observes it): a port not solved before
     view.wait()
     t = view.timings
@@ -118,7 +125,6 @@ def test_a_change_is_drawn_as_the_search_goes_then_judged_by_the_plan_then_run(v
     # the older port's search stopped at its next round: no optimum of it was kept
     cfg = view.explorer.config(choice)
     assert (int(cfg.seed), tuple(cfg.rcm.new)) not in view.explorer._optima
-    del view._draw_path
 
 
 @pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
@@ -140,13 +146,17 @@ def test_an_interrupt_while_waiting_stops_the_views_work(view):
     import _thread
     import threading
 
-    view.learner.value = "pi2"  # seconds of learning, started by the change
+    view.learner.value = "pi2"
     view.wait()
-    view.budget.value = 2 * view.budget.value
+    view.budget.value = 20 * view.budget.value  # tens of seconds of learning
     worker = view._thread
-    threading.Timer(0.5, _thread.interrupt_main).start()
-    with pytest.raises(KeyboardInterrupt):
-        view.wait()
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            view.wait()
+    finally:
+        timer.cancel()
     worker.join(timeout=5)
     assert not worker.is_alive()
     assert view.status.value == "stopped"

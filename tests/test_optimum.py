@@ -425,7 +425,10 @@ def test_two_workers_find_the_serial_optimum_and_the_callback_sees_it_and_can_st
     steps = [s for s, _, _ in seen]
     costs = [c for _, c, _ in seen]
     assert costs == sorted(costs, reverse=True) and steps[-1] == both.passage_step
-    np.testing.assert_array_equal(seen[-1][2], both.theta)
+    assert len(seen) < both.n_solves  # once a round, and a round solves two steps
+    # what it is shown is the convex cost of the parameters it is shown (an upper bound of J)
+    for _, cost, theta in seen:
+        assert problem.costs(theta)[0] <= cost * (1 + 1e-9)
 
     class Newer(Exception):
         pass
@@ -437,3 +440,18 @@ def test_two_workers_find_the_serial_optimum_and_the_callback_sees_it_and_can_st
         optimum.solve(problem, workers=2, callback=stop)
     with pytest.raises(ValueError, match="workers must be an integer >= 1, got 0"):
         optimum.solve(problem, workers=0)
+
+
+def test_an_error_in_a_worker_thread_reaches_the_caller(monkeypatch):
+    evaluate = optimum._Model.evaluate
+    calls = []
+
+    def failing(self, t, max_reassign):
+        calls.append(t)
+        if len(calls) == 2:  # the second step of the first round of two: the other thread
+            raise RuntimeError(f"Clarabel failed at t*={t}")
+        return evaluate(self, t, max_reassign)
+
+    monkeypatch.setattr(optimum._Model, "evaluate", failing)
+    with pytest.raises(RuntimeError, match=r"Clarabel failed at t\*="):
+        optimum.solve(new_rcm_like(), workers=2)

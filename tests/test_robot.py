@@ -341,8 +341,16 @@ def test_a_plan_is_the_runs_joint_path_and_its_verdict_before_the_physics(run_b)
     again = robot.run(X, port, phantom=PHANTOM, settings=SETTINGS, plan=plan)
     np.testing.assert_array_equal(again.q, run_b.q)
     assert again.ik_time == plan.ik_time
-    with pytest.raises(ValueError, match="plan was made for another path, port or robot"):
+    with pytest.raises(ValueError, match="plan was made for another path, port, phantom or"):
         robot.run(X, port, phantom=PHANTOM, settings=settings(substeps=10), plan=plan)
+    moved = X.copy()
+    held = robot.plan(moved, port, phantom=PHANTOM, settings=SETTINGS)
+    moved[-1] += 0.001  # the caller's array changed after the plan: not the plan's path
+    with pytest.raises(ValueError, match="plan was made for another path"):
+        robot.run(moved, port, phantom=PHANTOM, settings=SETTINGS, plan=held)
+    other = Phantom(P_RCM, PhantomSettings(port_width=0.02))
+    with pytest.raises(ValueError, match="plan was made for another path, port, phantom"):
+        robot.run(X, port, phantom=other, settings=SETTINGS, plan=plan)
     # a tool too short: the wrist enters the port, in the plan as in the run
     short = settings(tool_length=0.06)
     planned = robot.plan(X, port, phantom=PHANTOM, settings=short).metrics()["contacts"]

@@ -84,8 +84,9 @@ class Explored:
         ``line_distance_max_mm``; after :meth:`Explorer.plan` also ``robot`` (True when the
         robot can execute it), ``robot_reason`` (why not, '' if it can) and ``robot_stage``
         (``planned``); after :meth:`Explorer.execute` the executed run's verdict in those
-        (``robot_stage`` ``executed``) and ``tip_rms_mm``, ``shaft_rcm_mm``,
-        ``joint_margin_deg``, ``contacts``.
+        (``robot_stage`` ``executed``; the rule of the transfer map: joints inside their limits,
+        no contact), ``robot_note`` (the plan's objection where the run has none, else '') and
+        ``tip_rms_mm``, ``shaft_rcm_mm``, ``joint_margin_deg``, ``contacts``.
     plan : rcmskill.sim.robot.RobotPlan or None
         The joint path (:meth:`Explorer.plan`).
     robot : rcmskill.sim.robot.RobotRun or None
@@ -255,6 +256,7 @@ class Explorer:
         n = explored.numbers
         if explored.plan is None:  # the plan found no posture: nothing to execute
             return explored
+        planned = n["robot_reason"]
         cfg = self.config(explored.choice)
         run = robot.run(
             explored.path,
@@ -273,6 +275,8 @@ class Explorer:
             robot=not reasons,
             robot_reason="; ".join(reasons),
             robot_stage="executed",
+            # the run's verdict is the map's rule (rcm_map); where the plan's differs, it shows
+            robot_note=f"the plan: {planned}" if planned and not reasons else "",
             tip_rms_mm=float(m["tip_rms_mm"]),
             shaft_rcm_mm=float(m["shaft_rcm_max_mm"]),
             joint_margin_deg=float(m["joint_margin_deg"]),

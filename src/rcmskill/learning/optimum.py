@@ -926,7 +926,9 @@ def _threads(models, solutions, max_reassign):
             pool = ThreadPoolExecutor(len(chunk))
             try:
                 out += list(pool.map(one, models[: len(chunk)], chunk))
-            finally:  # on Ctrl-C, do not wait for the other solve
+            finally:
+                # on an error or Ctrl-C, do not wait for the other solve: it ends on its own
+                # (within a solve, some 0.3 s) and writes only into this search's dicts
                 pool.shutdown(wait=False, cancel_futures=True)
         return out
 
@@ -1043,9 +1045,12 @@ def solve(
         if N >= SURROGATE_STEPS:
             coarse_values = _coarse(model, grid, (100, 10))
             start, values = [min(coarse_values, key=coarse_values.get)], {}
+        elif many is not None:  # exactly valued, side by side
+            grid = list(dict.fromkeys(grid))  # each once (a short movement repeats grid steps)
+            values = dict(zip(grid, many(grid), strict=True))
+            start = [min(values, key=values.get)]
         else:  # exactly valued: the search starts from the best of them
-            values = many(grid) if many is not None else [evaluate(t) for t in grid]
-            values = dict(zip(grid, values, strict=True))
+            values = {t: evaluate(t) for t in grid}
             start = [min(values, key=values.get)]
 
         def on_round(values):
@@ -1058,10 +1063,9 @@ def solve(
         )
         best = min(values, key=values.get)
         steps = np.array(list(values), dtype=int)
-    for clone in clones:  # one report of every solve
+    for clone in clones:  # one report of every solve (the main copy's first, then each clone's)
         for k, v in clone.stats.items():
-            if isinstance(v, list):
-                model.stats[k] += v
+            model.stats[k] = model.stats.get(k, 0 if np.isscalar(v) else []) + v
     solver = {
         **{k: np.asarray(v) for k, v in model.stats.items()},
         "name": "CLARABEL",

@@ -140,7 +140,8 @@ class ExploreApp:
     def wait(self, timeout: float | None = None) -> None:
         """Wait for the latest choice's work (and its robot run) to finish. An interrupt while
         waiting (Ctrl-C, the kernel's interrupt) cancels that work, which stops at its next
-        update or round, and is raised."""
+        learner update or search round (a robot plan or run under way ends first, some 0.1-0.6
+        s), and is raised."""
         if self._thread is None:
             return
         end = None if timeout is None else time.monotonic() + timeout
@@ -204,6 +205,7 @@ class ExploreApp:
                 self._show_numbers(result)
                 self.status.value = _status(choice.learner, timings, then)
             self._draw_robot()
+            self._current(generation)
             self.progress.value, self.progress.bar_style = 1.0, "success"
         except _Stale:
             return
@@ -308,6 +310,8 @@ class ExploreApp:
             if n.get("robot_stage") == "planned" and result.plan is not None:
                 verdict = ("can execute it" if n["robot"] else verdict) + " (planned; it runs...)"
             rows.append(_row("robot", verdict))
+            if n.get("robot_note"):
+                rows.append(_row("robot, noted", html.escape(n["robot_note"])))
             if "tip_rms_mm" in n:
                 rows.append(_row("robot tip RMS (mm)", f"{n['tip_rms_mm']:.3f}"))
                 rows.append(_row("shaft from the RCM, largest (mm)", f"{n['shaft_rcm_mm']:.3f}"))

@@ -98,6 +98,8 @@ class RobotPlan:
         the shaft and by the shaft (as :class:`RobotRun` counts the executed ones).
     settings : RobotSettings
         The settings it was planned with (:func:`run` executes it only with the same).
+    phantom : rcmskill.sim.phantom.Phantom
+        The phantom it was planned in (likewise).
     ik_time : float
         Seconds spent in the inverse kinematics.
     """
@@ -111,7 +113,22 @@ class RobotPlan:
     contacts: np.ndarray = field(repr=False)
     shaft_contacts: np.ndarray = field(repr=False)
     settings: RobotSettings = field(repr=False)
+    phantom: Phantom = field(repr=False)
     ik_time: float = 0.0
+
+    def made_for(self, path: np.ndarray, port: np.ndarray, phantom: Phantom, settings) -> bool:
+        """Whether this plan is of ``path`` through ``port`` in ``phantom`` with ``settings``."""
+        same_phantom = phantom is self.phantom or (
+            np.array_equal(phantom.origin, self.phantom.origin)
+            and phantom.settings == self.phantom.settings
+        )
+        return (
+            self.tip.shape == np.shape(path)
+            and np.array_equal(self.tip, path)
+            and np.array_equal(self.rcm, port)
+            and settings == self.settings
+            and same_phantom
+        )
 
     def metrics(self) -> dict[str, float | int]:
         """``joint_margin_deg`` (smallest distance of a planned joint from its limit),
@@ -404,15 +421,16 @@ def plan(
             p.performCollisionDetection(physicsClientId=client)
             contacts[k], shaft_contacts[k] = _count_contacts(client, model.body, tool, others)
     return RobotPlan(
-        tip=X,
+        tip=X.copy(),  # the caller's array may change after: the plan keeps what it planned
         axis=axes,
         inserted=inserted,
-        rcm=c,
+        rcm=c.copy(),
         q=q,
         q_limits=model.q_limits,
         contacts=contacts,
         shaft_contacts=shaft_contacts,
         settings=settings,
+        phantom=phantom,
         ik_time=ik_time,
     )
 
@@ -453,7 +471,7 @@ def run(
         :func:`~rcmskill.sim.robot.ik.start_posture`).
     plan : RobotPlan, optional
         The joint path :func:`plan` found for this path, port and settings: executed as it is
-        (no inverse kinematics again; the same run as without it).
+        (no inverse kinematics again, ``q0`` not read; the same run as without it).
 
     Returns
     -------
@@ -463,16 +481,11 @@ def run(
     ------
     ValueError
         A bad input (named), a path that misses the port, a sample out of reach, or a ``plan``
-        made for another path, port or settings.
+        made for another path, port, phantom or settings.
     """
     X, c, phantom, settings = _checked(path, port, phantom, settings)
-    if plan is not None and not (
-        plan.tip.shape == X.shape
-        and np.array_equal(plan.tip, X)
-        and np.array_equal(plan.rcm, c)
-        and plan.settings == settings
-    ):
-        raise ValueError("plan was made for another path, port or robot settings")
+    if plan is not None and not plan.made_for(X, c, phantom, settings):
+        raise ValueError("plan was made for another path, port, phantom or robot settings")
     robot, rate, substeps = str(settings.name), float(settings.rate), int(settings.substeps)
     tool_length, tool_diameter = float(settings.tool_length), float(settings.tool_diameter)
     axes, inserted = rcm_axes(X, c)
