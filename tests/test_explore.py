@@ -140,6 +140,37 @@ def test_a_newer_choice_cancels_the_older_one_at_its_next_update(view):
 
 
 @pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
+def test_rapid_changes_compute_one_at_a_time_and_end_on_the_last(view):
+    """Six changes at once (typing, clicking): the older ones stop or never start, no two share
+    the cores, and the view ends on the last."""
+    view.learner.value = "optimum"
+    view.wait()
+    active, most, started = [0], [0], []
+    compute = view.explorer.compute
+
+    def counting(choice, **kwargs):
+        started.append(choice.offset)
+        active[0] += 1
+        most[0] = max(most[0], active[0])
+        try:
+            return compute(choice, **kwargs)
+        finally:
+            active[0] -= 1
+
+    view.explorer.compute = counting
+    try:
+        for i in range(6):
+            view.x.value = round(0.01 * i - 0.03, 3)
+        view.wait()
+    finally:
+        del view.explorer.compute
+    assert most[0] == 1
+    assert len(started) < 6  # those that waited behind a newer choice never started
+    assert view.result.choice.offset[0] == 0.02 and started[-1][0] == 0.02
+    assert "from its run in" in view.status.value
+
+
+@pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run
 def test_an_interrupt_while_waiting_stops_the_views_work(view):
     """Ctrl-C (the kernel's interrupt) while a cell waits for the view: raised in the cell, and
     the work it waited for stops at its next update instead of running on."""

@@ -12,7 +12,8 @@ few samples of that run, from its own link frames.
 Every change is computed by :class:`rcmskill.experiments.explore.Explorer` (the other notebooks'
 functions) in a thread of its own, so that the view stays live: a learner shows its progress,
 the optimum's search its best path so far after each round, and a newer change cancels an
-older one at the older's next update or round (the callback raises). The path and numbers are
+older one at the older's next update or round (the callback raises); one choice computes at a
+time, so a burst of changes costs the last one at most the older's round. The path and numbers are
 drawn first, then the robot's verdict from its plan (reach, joint limits, contact of the
 planned postures), then the executed run's verdict and tracking.
 """
@@ -106,6 +107,9 @@ class ExploreApp:
         self.widget = w.HBox([side, view])
         self._generation = 0
         self._lock = threading.Lock()
+        # one choice computes at a time: a newer one waits for the older to stop (at its next
+        # update or round) instead of sharing the cores with it
+        self._busy = threading.Lock()
         self._thread: threading.Thread | None = None
         self.result = None
         #: Seconds of the last choice, from the change: ``first_s`` (the search's first path,
@@ -168,7 +172,12 @@ class ExploreApp:
             raise _Stale
 
     def _work(self, generation: int, choice: Choice) -> None:
-        t0 = time.perf_counter()
+        t0 = time.perf_counter()  # the change's time counts the wait for an older one
+        with self._busy:
+            if generation == self._generation:  # else a newer choice came while it waited
+                self._compute(generation, choice, t0)
+
+    def _compute(self, generation: int, choice: Choice, t0: float) -> None:
         timings: dict[str, float] = {}
         self.progress.value, self.progress.bar_style = 0.0, "info"
         self.status.value = f"computing {html.escape(choice.learner)}..."
