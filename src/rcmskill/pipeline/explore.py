@@ -13,9 +13,9 @@ Every change is computed by :class:`rcmskill.experiments.explore.Explorer` (the 
 functions) in a thread of its own, so that the view stays live: a learner shows its progress,
 the optimum's search its best path so far after each round, and a newer change cancels an
 older one at the older's next update or round (the callback raises); one choice computes at a
-time, so a burst of changes costs the last one at most the older's round. The path and numbers are
-drawn first, then the robot's verdict from its plan (reach, joint limits, contact of the
-planned postures), then the executed run's verdict and tracking.
+time, so a burst of changes costs the last one the rest of the older's round or robot stage.
+The path and numbers are drawn first, then the robot's verdict from its plan (reach, joint
+limits, contact of the planned postures), then the executed run's verdict and tracking.
 """
 
 from __future__ import annotations
