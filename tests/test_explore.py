@@ -236,3 +236,25 @@ def test_any_results_folder_is_drawn_in_3d_and_a_missing_one_is_named(tmp_path, 
         interactive(folder, "demonstrations")
     with pytest.raises(ValueError, match="no paths to draw"):
         interactive(folder, "gmm_basis")
+
+
+@pytest.mark.slow  # a kernel, the quick profile's skill, an optimum and a robot run
+def test_the_notebook_runs_under_papermill_without_a_browser(tmp_path):
+    """09_explore as a batch run: papermill executes it to the end, its view is in the output
+    (a widget with the first choice computed), and no cell raised."""
+    from pathlib import Path
+
+    notebooks = Path(__file__).resolve().parents[1] / "notebooks"
+    out = tmp_path / "09_explore.ipynb"
+    subprocess.run(
+        [
+            sys.executable, "-m", "papermill", str(notebooks / "09_explore.ipynb"), str(out),
+            "-y", f"overrides: [profile=quick]\nresults_dir: {tmp_path / 'r'}",
+        ],
+        check=True, capture_output=True, cwd=notebooks, timeout=300,
+    )  # fmt: skip
+    cells = json.loads(out.read_text())["cells"]
+    outputs = [o for c in cells if c["cell_type"] == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o["output_type"] == "error"]
+    views = [o for o in outputs if "application/vnd.jupyter.widget-view+json" in o.get("data", {})]
+    assert len(views) == 1  # the explore view (explore.app returns once its first choice is done)
