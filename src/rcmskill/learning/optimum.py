@@ -939,10 +939,8 @@ def _coarse(model, grid, subsample):
     """The values at the steps ``grid`` of a cheap surrogate (every ``subsample[0]``-th step's
     line distance, every ``subsample[1]``-th step's acceleration, weights scaled up; the maps are
     ``model``'s): only to pick the basin the exact search starts in."""
-    m = copy.copy(model)
-    m.subsample = tuple(subsample)
-    m.stats = {k: [] for k in model.stats}
-    m.slopes, m._solver, m._pattern, m.window_centre = {}, None, None, None
+    m = _clone(model)
+    m.subsample, m.slopes = tuple(subsample), {}
     return {t: m.solve(t)[1] for t in grid}
 
 

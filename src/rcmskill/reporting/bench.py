@@ -268,6 +268,7 @@ def _optimum_rows(repeats: int) -> list[dict]:
     rows = []
     for task, target in OPTIMUM_TARGETS.items():
         ours, peer, agree, two, agree2 = [], [], [], [], []
+        threaded = task == "new_rcm"  # the explore view's task: also on two threads
         for seed, skill in enumerate(skills):
             problem = (
                 tasks.new_problem(skill)
@@ -288,15 +289,15 @@ def _optimum_rows(repeats: int) -> list[dict]:
             if seed == 0:  # the times: seed 0's task, median of n
                 ours.append(_timed(fast, n))
                 peer.append(_timed(reference, n))
-                if task == "new_rcm":
+                if threaded:
                     two.append(_timed(threads, n))
             else:
                 fast(), reference()
-                if task == "new_rcm":
+                if threaded:
                     threads()
             a, b = found["fast"], found["reference"]
             agree.append((abs(a.cost - b.cost) / abs(b.cost), a.passage_step == b.passage_step))
-            if task == "new_rcm":
+            if threaded:
                 c = found["threads"]
                 rel = abs(c.cost - a.cost) / abs(a.cost)
                 agree2.append((rel, c.passage_step == a.passage_step))

@@ -364,6 +364,15 @@ def _load(client, settings, phantom, c):
     return model, scene
 
 
+def _joint_path(model, X, axes, q0):
+    """The inverse kinematics of the whole path (from ``q0``, else the best start posture) and
+    the seconds it took."""
+    t0 = time.perf_counter()
+    seed = start_posture(model, X[0], axes[0]) if q0 is None else np.asarray(q0, float)
+    q = solve_ik(model, X, axes, seed)
+    return q, time.perf_counter() - t0
+
+
 def _count_contacts(client, body, tool, others):
     """Contact points of ``body`` with the scene, by links other than ``tool`` and by them."""
     arm = shaft = 0
@@ -410,10 +419,7 @@ def plan(
     axes, inserted = rcm_axes(X, c)
     with bullet() as client:
         model, scene = _load(client, settings, phantom, c)
-        t0 = time.perf_counter()
-        seed = start_posture(model, X[0], axes[0]) if q0 is None else np.asarray(q0, float)
-        q = solve_ik(model, X, axes, seed)
-        ik_time = time.perf_counter() - t0
+        q, ik_time = _joint_path(model, X, axes, q0)
         tool, others = {model.shaft, model.tip}, set(scene.values())
         contacts, shaft_contacts = np.zeros(len(X), dtype=int), np.zeros(len(X), dtype=int)
         for k in range(len(X)):
@@ -488,14 +494,11 @@ def run(
         raise ValueError("plan was made for another path, port, phantom or robot settings")
     robot, rate, substeps = str(settings.name), float(settings.rate), int(settings.substeps)
     tool_length, tool_diameter = float(settings.tool_length), float(settings.tool_diameter)
-    axes, inserted = rcm_axes(X, c)
+    axes, inserted = rcm_axes(X, c) if plan is None else (plan.axis, plan.inserted)
     with bullet() as client:
         model, scene = _load(client, settings, phantom, c)
-        t0 = time.perf_counter()
         if plan is None:
-            seed = start_posture(model, X[0], axes[0]) if q0 is None else np.asarray(q0, float)
-            q_plan = solve_ik(model, X, axes, seed)
-            ik_time = time.perf_counter() - t0
+            q_plan, ik_time = _joint_path(model, X, axes, q0)
         else:
             q_plan, ik_time = plan.q, plan.ik_time
 
