@@ -199,6 +199,24 @@ def test_the_parallel_loops_workers_leave_ctrl_c_to_the_parent():
     assert seen == [signal.SIG_IGN] * 4
 
 
+def test_a_parallel_loop_stopped_early_adds_nothing_to_the_one_line():
+    """A Ctrl-C in a loop's body closes joblib's generator early, and joblib warns about the
+    tasks it dropped: that warning is not shown (the run's own line says it stopped)."""
+    import warnings
+
+    from joblib import delayed
+
+    from rcmskill.experiments._common import parallel
+
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter("always")
+        with pytest.raises(KeyboardInterrupt):
+            for _ in parallel(2)(delayed(time.sleep)(0.1 * i) for i in range(6)):
+                raise KeyboardInterrupt
+        warnings.warn("a warning of the caller's own is still shown", stacklevel=1)
+    assert [str(w.message) for w in shown] == ["a warning of the caller's own is still shown"]
+
+
 def test_an_interrupt_wrapped_by_an_import_is_still_the_interrupt():
     """Python wraps an exception raised in a class body's ``__set_name__`` (Hydra's config
     dataclasses, while the command imports) in a RuntimeError: it is still a Ctrl-C."""

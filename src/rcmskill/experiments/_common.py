@@ -98,16 +98,35 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+#: What joblib warns when its generator of results is closed before its end (a Ctrl-C or an
+#: error in the loop): the run stops with its own one line, the count of dropped tasks is noise.
+_STOPPED_EARLY = r"\d+ tasks (have been successfully executed but not used|which were still)"
+
+
 def parallel(n_jobs: int):
     """A joblib ``Parallel`` of ``n_jobs`` processes yielding results as they finish, whose
-    workers leave Ctrl-C to the parent (the loops of ``learners`` and ``rcm_map``)."""
+    workers leave Ctrl-C to the parent (the loops of ``learners`` and ``rcm_map``), and that
+    stops without joblib's warning about the tasks it drops."""
     from joblib import Parallel
 
-    return Parallel(
+    class Quiet(Parallel):
+        def __call__(self, iterable):
+            return _quiet(super().__call__(iterable))
+
+    return Quiet(
         n_jobs=int(n_jobs),
         return_as="generator_unordered",
         initializer=_ignore_interrupts,  # passed to the loky backend
     )
+
+
+def _quiet(results):
+    """``results`` (joblib's generator), without its warning when closed early."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=_STOPPED_EARLY, category=UserWarning)
+        yield from results
 
 
 def phantom_of(cfg) -> Phantom:
