@@ -97,7 +97,8 @@ def test_the_readme_blocks_show_seed_zero_beside_the_sweep(tmp_path):
 def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
     """``python -m rcmskill.reporting.outliers``: the marginal stiffness misses seed 101's RCM,
     the conditional one passes it; seed 107's Fig. 6 miss is a learning residual (the task's
-    optimum passes, another exploration stream passes); seed 117's DMP misses by the GMR's
+    optimum passes, another exploration stream passes, the exploration at the passage is well
+    under sigma); seed 117's DMP misses by the GMR's
     error; seed 136's path takes the wrist to its limit."""
     import json
 
@@ -115,6 +116,8 @@ def test_the_outliers_evidence_is_what_docs_outliers_says(tmp_path):
     fig6 = n["fig6_seed107"]
     assert fig6["final_passage_mm"]["project"] > fig6["threshold_mm"] > fig6["optimum_passage_mm"]
     assert min(fig6["final_passage_mm"].values()) < fig6["threshold_mm"]
+    for u in ("0", "220"):  # the rollouts explore the passage at well under sigma
+        assert 0.0 < fig6["exploration_at_passage_mm"][u] < 0.6 * fig6["noise_mm"][u]
     gmr = n["gmr_seed117"]  # the millimetre comes in at the regression, not before
     stages = list(gmr["passage_mm"].values())
     assert max(stages[:3]) < gmr["threshold_mm"] < stages[3]

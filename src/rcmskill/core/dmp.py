@@ -85,8 +85,9 @@ def integrate(
 ) -> Rollout:
     """Explicit-Euler rollouts of ``A = u_t - k_p X - k_v V``, vectorised.
 
-    Eq. (1) is this system with ``u_t = k_p g + F_t``; the mixture of
-    attractors of eq. (2) is it with ``u_t = k_p xhat_t``.
+    Eq. (1) is this system with ``u_t = k_p g + F_t``; the ``tracking`` reading
+    of eq. (2) (:mod:`rcmskill.core.attractors`) is it with ``u_t = k_p xhat_t``
+    (the default ``eq2`` reading, with a gain per component, runs its own loop).
 
     Parameters
     ----------
@@ -156,8 +157,14 @@ class DMPSettings:
     n_basis : int
         Basis functions ``N`` of ``h(s)``.
     width : float
-        Standard deviation of each basis function, in units of the spacing of the centres
-        along time.
+        Standard deviation of each basis function in phase, in units of the phase spacing
+        of the centres at its centre: ``sigma_i = (width * alpha_s * spacing * c_i)^2`` (a
+        variance, as in eq. (1)), ``spacing`` the centres' spacing in samples. The phase
+        falls exponentially, so a kernel decays before its centre but not after it: it
+        keeps ``exp(-1 / (2 (width * alpha_s * spacing)^2))`` of its peak to the end of the
+        movement (0.35 at the defaults; about 5e-8 at ``width=0.5``), and the normalised
+        activations of the first 15 kernels still hold 40 % at the last sample. The
+        basis is therefore not local in time; the default was tuned on seeds 0-3.
     alpha_s : float
         Decay of the canonical system per sample (the phase falls to ``e^-10`` by sample 1000).
     k_p : float
@@ -188,8 +195,9 @@ _D = DMPSettings
 class DMP:
     """Discrete DMP of eq. (1) with normalised Gaussian basis functions in the phase.
 
-    ``DMP()`` is the paper's: 30 basis functions of width 2 over 1000 samples, ``alpha_s =
-    0.01``, ``K_p = 1``, ``K_v = sqrt(2)``, ``dt = 1`` (the defaults of :class:`DMPSettings`).
+    ``DMP()`` has the paper's ``alpha_s = 0.01``, ``K_p = 1``, ``K_v = sqrt(2)`` with ``dt =
+    1``, and the project's choices where the paper gives none: 30 basis functions of width 2
+    over 1000 samples (the defaults of :class:`DMPSettings`).
 
     Parameters
     ----------

@@ -3,7 +3,8 @@
 ``export/skill.json`` (schema ``rcmskill.skill/1``, every run writes it) holds everything a
 controller needs to roll out the skill of eq. (1) independently:
 
-- ``dmp``: ``n_steps``, ``dt`` (samples), ``k_p``, ``k_v``, ``alpha_s``, ``sample_time`` (s);
+- ``dmp``: ``n_steps``, ``dt`` (samples), ``k_p``, ``k_v``, ``alpha_s``, ``sample_time`` (s: the
+  nominal time base of the learning's acceleration cost, not a playback rate);
 - ``basis``: ``kind`` = ``"normalised_gaussian_times_phase"``, ``centers`` ``c_i`` and
   ``sigmas`` ``sigma_i`` (standard deviations, in phase):
   ``s_t = exp(-alpha_s dt t)``, ``psi_i(s) = exp(-(s - c_i)^2 / (2 sigma_i^2))``,
@@ -54,7 +55,9 @@ def skill_document(
     tasks : dict, optional
         Task name -> ``{"omega", "goal", "rcm", "final_trajectory"}``.
     sample_time : float, optional
-        Seconds per sample (the demonstrations' rate).
+        The seconds one sample stood for in the learning's acceleration cost
+        (``pi2.sample_time``, a nominal time base): not a playback rate. The robot run plays
+        a sample every ``1 / robot.rate`` s (the ``t`` column of ``export/joint_trajectory.csv``).
     """
     start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     doc = {

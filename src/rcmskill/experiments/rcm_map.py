@@ -6,7 +6,7 @@ the optimum of its own cost, and executed on the robot (Figs. 10-11's run, the p
 Each port is computed on its own, from the config and the port alone (its learner seed is drawn
 from ``seed`` and the port's coordinates), so a port's numbers do not depend on the grid around
 it, and a map too large for one machine is the same map when its ports run as separate jobs
-(:func:`rcm_port`, assembled by ``python -m rcmskill.rcm_map``).
+(:func:`rcm_port`, assembled by ``python -m rcmskill.assemble_map``).
 
 A port *transfers* when the learned path passes it and ends at the goal within
 ``claims.passage_mm`` and ``claims.goal_mm``, and the robot executes it within

@@ -27,7 +27,7 @@ __all__ = ["SECTIONS", "outcome", "run"]
 
 def outcome(cfg, learned: Learned, result: dict) -> Outcome:
     """One port's arrays (``data/rcm_port.npz``, the layout of ``data/rcm_map.npz`` with
-    G = 1) and numbers; ``python -m rcmskill.rcm_map`` assembles many into the map."""
+    G = 1) and numbers; ``python -m rcmskill.assemble_map`` assembles many into the map."""
     data = stack_ports([result])
     data.update(
         goal=np.asarray(learned.goal, dtype=float),

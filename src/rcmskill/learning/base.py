@@ -33,9 +33,10 @@ with each batch), and keeps the best mean so far with the state it was explored 
 - a mean that is not finite (checked after every update), or whose cost is not finite or
   **rises** above the best so far by more than
   :data:`RISE` noises of one update at the best, is **rolled back**: the learner returns to the
-  best mean and the exploration it had there (its batch is spent, and the curve shows the best
-  mean for that update); after :data:`MAX_ROLLBACKS` roll-backs in a row without a new best the
-  run **stops** early (``extras["stopped"]``);
+  best mean, PI-BB, PI2-CMA and CMA-ES also to the covariance they had there (PI2's
+  exploration follows its schedule, ``noise * noise_decay**update``); its batch is spent,
+  and the curve shows the best mean for that update; after :data:`MAX_ROLLBACKS` roll-backs
+  in a row without a new best the run **stops** early (``extras["stopped"]``);
 - a learner's own **breakdown** signals (:meth:`Learner._breakdown`: pycma's ``tolconditioncov``
   and the like) **restart** it in place (:meth:`Learner._restart`), keeping its mean;
 - the final mean is the last one unless it rose the same way, when it is the best.
@@ -167,7 +168,8 @@ class Learner(abc.ABC):
             Exploration rollouts; ``budget // batch`` updates.
         noise : float
             Initial exploration, in metres of forcing term (``problem.exploration(noise,
-            goal_noise)``: ``h_t^T eps`` is about ``noise`` at every step).
+            goal_noise)``; ``h_t^T eps`` is 0.1-0.8 times ``noise``, smaller later in the
+            movement: :mod:`rcmskill.learning.pi2`).
         goal_noise : float, optional
             Initial exploration of the goal, m (> 0 where the task learns the goal; None: 0, the
             goal not explored).

@@ -116,12 +116,15 @@ class PathDistance(_Term):
 
 @dataclass(frozen=True)
 class Acceleration(_Term):
-    """``eta_2 ||Xdd_t||`` (sec. IV.B), with ``Xdd`` in m/s^2.
+    """``eta_2 ||Xdd_t||`` (sec. IV.B), with ``Xdd`` in m/s^2 of a nominal time base.
 
-    ``sample_time`` (required) is the duration of one sample in seconds (1e-3 at 1 kHz):
-    the rollouts' accelerations, in m/sample^2, are divided by its square, so
-    that the paper's ``eta_2 = 1e3`` weighs a physical acceleration (with
-    ``sample_time=1`` the term is per sample^2 and some 1e6 times weaker).
+    ``sample_time`` (required) is the seconds one sample stands for: the rollouts'
+    accelerations, in m/sample^2, are divided by its square, so that the paper's
+    ``eta_2 = 1e3`` weighs an acceleration in m/s^2 (with ``sample_time=1`` the term is
+    per sample^2 and some 1e6 times weaker). The paper gives no time base; the tasks'
+    default, 1e-3, reads a movement of 1000 samples as 1 s. The synthetic demonstrations,
+    recorded at 1 kHz, last 1.4-1.8 s before they are resampled to 1000 samples, so their
+    physical accelerations are 2-3 times smaller than this reading's.
     """
 
     sample_time: float = field(default=None)

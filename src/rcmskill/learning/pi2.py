@@ -23,9 +23,12 @@ of the whole movement). The forcing term's factor ``a`` stays the nominal one
 Notation: ``N`` steps, ``B`` basis functions, ``D`` dimensions, ``K`` rollouts.
 With ``R = r diag((c_j a_d)^2)`` (``c_j`` the basis centres, ``a_d`` the
 forcing scale) the exploration covariance ``Sigma = diag((c_j a_d)^-2)`` is
-``R^-1`` up to a factor, as PI2 assumes, and ``sigma`` is the exploration in
-metres of forcing term: ``h_t^T eps`` has about the same size at every step
-although ``h`` carries the phase ``s``.
+``R^-1`` up to a factor, as PI2 assumes, and ``sigma`` is in metres of forcing
+term. The scaling by ``c_j^-1`` undoes part of the phase that ``h`` carries, not all of
+it: with the default basis (whose kernels are not local in time, see
+:class:`rcmskill.core.dmp.DMPSettings`) the standard deviation of ``h_t^T eps`` is
+0.77 ``sigma`` at the first step, 0.20 ``sigma`` at mid-movement and 0.10 ``sigma`` at
+the last.
 """
 
 from __future__ import annotations

@@ -167,9 +167,9 @@ class Problem:
     def exploration(self, sigma: float, goal_sigma: float = 0.0) -> np.ndarray:
         """Per-parameter standard deviations of PI2's exploration, shape (n_params,).
 
-        ``sigma / (|a_d| c_j)`` on ``omega`` (so ``h_t^T eps`` is about ``sigma`` metres of
-        forcing term at every step, :func:`rcmskill.learning.pi2.shape_noise`), ``goal_sigma`` on
-        ``g``.
+        ``sigma / (|a_d| c_j)`` on ``omega`` (:func:`rcmskill.learning.pi2.shape_noise`:
+        ``h_t^T eps`` is then 0.1-0.8 times ``sigma`` metres of forcing term, smaller later in
+        the movement), ``goal_sigma`` on ``g``.
         """
         sd = sigma / (np.abs(self.scale)[:, None] * self.dmp.centers[None, :])
         out = sd.ravel()

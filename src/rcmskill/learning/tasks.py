@@ -87,7 +87,9 @@ class CostSettings:
     eta1, eta2, eta3 : float
         Weights of ``||d_X||``, ``||Xdd||`` (m/s^2) and the RCM term.
     sample_time : float
-        Seconds per sample, for the acceleration's units (1 kHz).
+        Seconds one sample stands for in the acceleration's units: a nominal time base
+        (1000 samples read as 1 s; :class:`rcmskill.learning.costs.Acceleration`), not the
+        demonstrations' rate nor the robot's.
     """
 
     control_weight: float = setting(1.0, rule=nonnegative)

@@ -176,17 +176,23 @@ def fig6_evidence(seed: int = 107, streams: int = 6) -> tuple[Figure, dict]:
     problem = original_rcm_problem(cfg, learned, seeds(seed)["original"])
     rngs = {"project": _after_disturbance(cfg, learned)}
     rngs.update({f"stream {k}": np.random.default_rng([seed, 1000 + k]) for k in range(streams)})
-    runs, curves = {}, {}
+    runs, curves, spread = {}, {}, {}
     for name, rng in rngs.items():
         watched: list[float] = []
+        explored: list[float] = []
 
-        class Watched(PI2):  # the mean's passage before every update (row 0 of each batch)
-            def _tell(self, state, theta, rollout, watched=watched):
-                watched.append(float(closest_approach(rollout.X[0], rcm)[0]))
+        class Watched(PI2):  # before every update: the mean's passage (row 0 of each batch) and
+            # the exploration there, the noisy rollouts' RMS distance from the mean at its step
+            def _tell(self, state, theta, rollout, watched=watched, explored=explored):
+                d, t = closest_approach(rollout.X[0], rcm)
+                watched.append(float(d))
+                off = rollout.X[1:, int(t)] - rollout.X[0, int(t)]
+                explored.append(float(np.sqrt(np.mean(np.sum(off * off, axis=-1)))))
                 return super()._tell(state, theta, rollout)
 
         runs[name] = learn_task(problem, learner=Watched(problem.task), rng=rng)
         curves[name] = 1e3 * np.asarray(watched)
+        spread[name] = 1e3 * np.asarray(explored)
     passage = {n: 1e3 * float(closest_approach(r.trajectory, rcm)[0]) for n, r in runs.items()}
     optimum = solve_optimum(problem)  # the task itself can pass the RCM: a learning residual
     numbers = {
@@ -194,6 +200,9 @@ def fig6_evidence(seed: int = 107, streams: int = 6) -> tuple[Figure, dict]:
         "final_passage_mm": passage,
         "threshold_mm": cfg.claims.passage_mm,
         "optimum_passage_mm": 1e3 * float(closest_approach(optimum.path, rcm)[0]),
+        # sigma of eq. (11)'s noise (its schedule) and the exploration it makes at the passage
+        "noise_mm": {u: 1e3 * float(runs["project"].noise[u]) for u in (0, 220)},
+        "exploration_at_passage_mm": {u: float(spread["project"][u]) for u in (0, 220)},
     }
     with style():
         fig = Figure(figsize=(12, 4.2))
@@ -205,7 +214,11 @@ def fig6_evidence(seed: int = 107, streams: int = 6) -> tuple[Figure, dict]:
                 np.arange(1, len(d) + 1), d, color="tab:red" if own else "0.7", lw=1 if own else 0.6
             )
         noise = runs["project"].noise
-        ax[0].semilogy(np.arange(1, len(noise) + 1), 1e3 * noise, "b", label="exploration (mm)")
+        ax[0].semilogy(np.arange(1, len(noise) + 1), 1e3 * noise, "b:", label="sigma (mm)")
+        e = spread["project"]
+        ax[0].semilogy(
+            np.arange(1, len(e) + 1), e, "b", lw=0.8, label="exploration at the passage (mm)"
+        )
         ax[0].axhline(cfg.claims.passage_mm, color="k", lw=0.5)
         ax[0].plot([], [], color="tab:red", label=f"seed {seed}'s run: the mean's passage (mm)")
         ax[0].plot([], [], color="0.7", label="the same task, other exploration streams")
