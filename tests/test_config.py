@@ -239,6 +239,26 @@ def test_a_misspelt_or_ill_typed_override_fails_naming_it(override):
         compose([override])
 
 
+@pytest.mark.parametrize(
+    "override, named, near",
+    [
+        ("+seeed=3", "seeed", "seed"),
+        ("+pi2.new.n_rolouts=5", "pi2.new.n_rolouts", "pi2.new.n_rollouts"),
+        ("+rcm_map.grid.x=1", None, None),  # into a list-valued key: Hydra refuses it itself
+        ("+xyz.a=1", "xyz", None),
+    ],
+)
+def test_a_key_added_with_plus_is_refused_not_dropped(override, named, near):
+    """Hydra's own message for a misspelt key suggests ``+key=value``, which adds the key; the
+    typed config would then drop it without a word and the run go on without the setting."""
+    with pytest.raises(Exception) as e:
+        compose([override, "learner=pibb"])
+    if named is not None:
+        assert f"{named} is not a setting" in str(e.value)
+        assert (f"did you mean {near}?" in str(e.value)) == (near is not None)
+    assert compose(["learner=pibb", "learner.n_rollouts=12"]).learner.n_rollouts == 12
+
+
 def test_from_plain_merges_into_the_schema_and_refuses_unknown_keys():
     cfg = config.from_plain({"seed": 3, "demos": {"kind": "file", "path": "x.csv", "units": "mm"}})
     assert (

@@ -432,11 +432,21 @@ def test_bad_npz_is_refused_naming_file_and_array(tmp_path, arrays, what):
     assert "bad.npz" in str(err.value) and what in str(err.value)
 
 
-@pytest.mark.parametrize("content", [b"", b"not a zip archive"])
+@pytest.mark.parametrize("content", [b"", b"not a zip archive", b"t,x,y,z\n0,1,2,3\n"])
 def test_corrupt_npz_is_refused(tmp_path, content):
+    """Named, and for a file that is no zip at all, said so (numpy's own message speaks of
+    pickled data)."""
     path = tmp_path / "broken.npz"
     path.write_bytes(content)
-    with pytest.raises(ValueError, match="broken.npz"):
+    with pytest.raises(ValueError, match="broken.npz") as err:
+        load(path)
+    assert "it is not a zip archive" in str(err.value) and "pickled" not in str(err.value)
+
+
+def test_a_csv_that_is_not_utf8_is_refused_with_file_and_line(tmp_path):
+    path = tmp_path / "demo3.csv"
+    path.write_bytes(("t,x,y,z\n" + GOOD[0] + "\n").encode() + b"0.001,-0.43\xe9,0.4349,0.2429\n")
+    with pytest.raises(ValueError, match=r"demo3.csv: line 3: not UTF-8 text \(byte 0xe9\)"):
         load(path)
 
 

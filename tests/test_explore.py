@@ -40,6 +40,26 @@ def test_every_choice_of_the_sliders_is_a_port_on_the_wall(cfg):
             np.testing.assert_allclose(port[:2], np.asarray(cfg.rcm.original)[:2] + (dx, dy))
     with pytest.raises(ValueError, match="rcm_map.extent"):
         e.port((ex + 0.01, 0.0))
+    with pytest.raises(ValueError, match=r"offset=\[nan, 0.0\] must be two numbers within"):
+        e.port((float("nan"), 0.0))
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"seed": -1}, r"seed=-1 must be an integer in \[0, 2\*\*63\)"),
+        ({"seed": 1.5}, r"seed=1.5 must be an integer"),
+        ({"seed": 2**64}, r"must be an integer in \[0, 2\*\*63\)"),
+        ({"learner": "pi2", "budget": 0}, r"budget=0 must be an integer >= 40 for pi2"),
+        ({"learner": "pi2", "budget": -5}, r"budget=-5 must be an integer >= 40"),
+        ({"learner": "newton"}, r"learner='newton' must be one of"),
+    ],
+)
+def test_a_bad_choice_is_refused_naming_it(cfg, changes, message):
+    """Before anything is computed (before: a pi2 budget of 0 ran one update and a negative
+    seed met numpy's bare message)."""
+    with pytest.raises(ValueError, match=message):
+        Explorer(cfg).compute(Choice((0.0, 0.0), **changes))
 
 
 @pytest.mark.slow  # the view's first choice: a skill, an optimum, a robot run

@@ -62,9 +62,10 @@ def earlier(tmp_path_factory):
     return cwd / "r"
 
 
-def interrupt(tmp_path, earlier, command, args, until, *, count=1):
+def interrupt(tmp_path, earlier, command, args, until, *, count=1, term=False):
     """Start ``command`` into a copy of ``earlier``; SIGINT its group once ``count`` lines of
-    its output matched ``until``; return (status, seconds to exit, stderr, folder, mark)."""
+    its output matched ``until`` (with ``term``, SIGTERM to the command's process alone, as
+    ``timeout`` or ``kill`` sends it); return (status, seconds to exit, its output)."""
     import shutil
 
     results = tmp_path / "results"
@@ -90,7 +91,10 @@ def interrupt(tmp_path, earlier, command, args, until, *, count=1):
     else:
         pytest.fail(f"the run ended before the moment to interrupt:\n{''.join(lines[-20:])}")
     t0 = time.perf_counter()
-    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends
+    if term:
+        os.kill(proc.pid, signal.SIGTERM)
+    else:
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends
     try:
         rest, _ = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
@@ -157,6 +161,24 @@ def test_ctrl_c_stops_the_kernel_free_runner_inside_its_parallel_loop(tmp_path, 
     )
     assert status == 130 and took < STOP_WITHIN, (status, took, rest[-2000:])
     one_line(rest, "rcmskill.run")
+
+
+@pytest.mark.parametrize(
+    ("command", "args", "until"),
+    [
+        ("rcmskill.reproduce", ["profile=quick", "notebooks=[gmm_basis,learners]"], "queued"),
+        ("rcmskill.run", ["learners"], "[learners] "),
+    ],
+)
+def test_a_sigterm_stops_a_run_as_ctrl_c_does(tmp_path, earlier, command, args, until):
+    """A cluster's scheduler or ``timeout`` sends SIGTERM, to the command alone: its kernels
+    and workers stop too, its working copy goes (before, it was left behind, full size, and
+    no later run removed it), the earlier results stay."""
+    status, took, rest = interrupt(
+        tmp_path, earlier, command, args, lambda s: until in s, term=True
+    )
+    assert status == 130 and took < STOP_WITHIN, (status, took, rest[-2000:])
+    one_line(rest, command)
 
 
 @pytest.mark.parametrize("delay", [0.05, 0.2, 0.5, 1.0])

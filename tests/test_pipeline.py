@@ -94,6 +94,8 @@ def test_the_quick_run_makes_every_figure_array_and_metric(quick_run):
             if "image/png" in o.get("data", {})
         ]
         assert images, stem  # the figures show in the executed notebook
+        text = nbformat.writes(nb)  # the terminal's progress lines stay on the terminal
+        assert "elapsed" not in text and " runs, " not in text, stem
     metrics = json.loads((out / "metrics.json").read_text())
     assert set(metrics) == set(NOTEBOOKS)
     assert metrics["demonstrations"]["n_demonstrations"] == 7
@@ -219,6 +221,38 @@ def test_a_rerun_of_the_same_config_is_byte_identical(quick_run, tmp_path):
 
 
 @pytest.mark.xdist_group("quick_run")
+def test_a_reader_that_goes_away_stops_the_lines_not_the_run(quick_run, tmp_path):
+    """``python -m rcmskill.reproduce ... | head -1``: the pipe closes after the first line. The
+    run still completes and merges; nothing of the folder is lost (before: a BrokenPipeError
+    in the notebook threads dropped their jobs and a two-notebook folder replaced it)."""
+    out, _ = quick_run
+    results = tmp_path / "results"
+    shutil.copytree(out, results)
+    before = digest(results)
+    env = {**os.environ, "RCMSKILL_MULTIRUN": str(tmp_path / "multirun")}
+    args = ["profile=quick", "notebooks=[demonstrations,gmm_basis]", "paths.results=results"]
+    with open(tmp_path / "stderr.txt", "w") as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "rcmskill.reproduce", *args],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=err,
+        )
+        first = proc.stdout.readline()
+        proc.stdout.close()  # the reader goes away
+        status = proc.wait(timeout=900)
+    stderr = (tmp_path / "stderr.txt").read_text()
+    assert first.startswith(b"[1/2]"), first
+    assert status in (0, 3), stderr[-3000:]  # 3: the quick profile misses claims
+    assert "Traceback" not in stderr and "BrokenPipe" not in stderr, stderr[-3000:]
+    after = digest(results)
+    assert set(after) == set(before)  # every file of every notebook is still there
+    changed = {k for k in before if before[k] != after[k]}
+    assert changed <= VARYING, changed
+
+
+@pytest.mark.xdist_group("quick_run")
 def test_a_partial_rerun_merges_only_into_a_folder_of_the_same_config(quick_run, tmp_path):
     out, _ = quick_run
     results = tmp_path / "results"
@@ -302,6 +336,24 @@ def test_bad_settings_are_refused_before_anything_runs(tmp_path, override, named
     assert not (tmp_path / "out").exists() and "queued" not in proc.stdout
 
 
+@pytest.mark.parametrize(
+    ("results", "named"),
+    [
+        ("notes.txt", "paths.results=notes.txt is a file"),
+        ("notes.txt/out", "cannot be a folder: notes.txt is a file"),
+        ("/proc/out", "paths.results=/proc/out: cannot write there"),
+    ],
+)
+def test_a_results_path_that_cannot_be_a_folder_is_refused_naming_the_key(tmp_path, results, named):
+    (tmp_path / "notes.txt").write_text("a user's file\n")
+    proc = app(tmp_path, "+seeed=3", f"paths.results={results}", check=False)
+    assert proc.returncode == 1 and "seeed is not a setting" in proc.stderr  # the key first
+    proc = app(tmp_path, "notebooks=[gmm_basis]", f"paths.results={results}", check=False)
+    assert proc.returncode == 1 and named in proc.stderr, proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr and "queued" not in proc.stdout
+    assert (tmp_path / "notes.txt").read_text() == "a user's file\n"
+
+
 def test_demonstrations_that_miss_the_rcm_are_refused_naming_the_distance_and_key(tmp_path):
     from rcmskill import demos
 
@@ -383,3 +435,84 @@ def test_a_run_of_one_notebook_exports_the_skill_it_learned(tmp_path):
     X = dmp.rollout(task["omega"], task["goal"], doc["start"], scale=doc["forcing_scale"]).X[0]
     with np.load(tmp_path / "one" / "data" / "pi2_new_rcm.npz") as z:
         np.testing.assert_array_equal(X, z["final_trajectory"])
+
+
+def test_a_job_whose_line_cannot_be_printed_counts_as_failed_not_as_absent(tmp_path):
+    """The notebook runner's every job reports: one whose progress line raises (a broken
+    pipe) is a failure of that job, and the jobs queued behind it still run (before, the
+    worker thread died, its jobs went missing and the app took the rest for success)."""
+    from rcmskill.pipeline.kernels import NotebookRunner
+
+    jobs = []
+    for k in range(3):
+        nb = nbformat.v4.new_notebook()
+        nb.metadata["kernelspec"] = {
+            "name": "python3",
+            "display_name": "Python 3",
+            "language": "python",
+        }
+        nb.cells = [nbformat.v4.new_code_cell(f"x = {k}")]
+        nbformat.write(nb, tmp_path / f"nb{k}.ipynb")
+        jobs.append((f"nb{k}", tmp_path / f"nb{k}.ipynb", tmp_path / f"out{k}.ipynb", {}))
+
+    def log(text):
+        if text.startswith("[1/3]") and "done" in text:
+            raise BrokenPipeError(32, "Broken pipe")
+
+    errors = NotebookRunner(1, log, quiet=True).run(jobs)
+    assert list(errors) == ["nb0", "nb1", "nb2"]
+    assert isinstance(errors["nb0"], BrokenPipeError)
+    assert errors["nb1"] is None and errors["nb2"] is None
+    assert (tmp_path / "out2.ipynb").exists()
+
+
+def test_a_ctrl_c_just_before_the_swap_leaves_the_earlier_results_and_no_copy(
+    tmp_path, monkeypatch
+):
+    """An interrupt that lands after the run, before the swap has begun (the window before the
+    swap holds Ctrl-C), is an ordinary interrupt: the earlier results stay, the working copy
+    goes, and nothing claims the results were written (seen once in some 14 tries)."""
+    from omegaconf import OmegaConf
+
+    from rcmskill.pipeline import app as app_mod
+    from rcmskill.pipeline import results as res
+
+    monkeypatch.chdir(tmp_path)
+    node = OmegaConf.structured(
+        compose(["profile=quick", "notebooks=[gmm_basis]", "paths.results=out"])
+    )
+    assert app_mod._run(node, mode="direct", prog="t", log=lambda s: None) == 0
+    before = digest(tmp_path / "out")
+
+    def interrupted(work, final):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(res, "commit", interrupted)
+    with pytest.raises(KeyboardInterrupt) as e:
+        app_mod._run(node, mode="direct", prog="t", log=lambda s: None)
+    assert not isinstance(e.value, app_mod.InterruptedAfterWriting)
+    assert digest(tmp_path / "out") == before
+    assert not list(tmp_path.glob(".out.staging-*"))
+
+
+def test_a_folder_the_app_did_not_write_is_refused_not_replaced(tmp_path):
+    """A folder with a config.yaml of its own (any Hydra project), the launch folder itself, or
+    a folder another run is writing: refused, naming why, and nothing of it touched."""
+    project = tmp_path / "myproj"
+    (project / "src").mkdir(parents=True)
+    (project / "config.yaml").write_text("lr: 0.1\n")
+    (project / "notes.txt").write_text("my notes\n")
+    before = digest(project)
+    proc = app(tmp_path, "notebooks=[gmm_basis]", "paths.results=myproj", check=False)
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    assert "files a run does not write (notes.txt, src)" in proc.stderr
+    proc = app(project, "notebooks=[gmm_basis]", "paths.results=.", check=False)
+    assert proc.returncode == 1 and "the folder this command runs in" in proc.stderr
+    assert digest(project) == before and not list(tmp_path.glob(".myproj.*"))
+
+    from rcmskill.pipeline import results as res
+
+    with res.Hold(tmp_path / "busy"):  # as another run would hold it
+        proc = app(tmp_path, "notebooks=[gmm_basis]", "paths.results=busy", check=False)
+    assert proc.returncode == 1 and f"another run (pid {os.getpid()})" in proc.stderr
+    assert not (tmp_path / "busy").exists() and "Traceback" not in proc.stderr

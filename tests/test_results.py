@@ -212,3 +212,39 @@ def test_a_stage_interrupted_while_copying_leaves_no_partial_copy(tmp_path, monk
     with pytest.raises(KeyboardInterrupt):
         results.stage(final)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+
+
+def test_one_run_at_a_time_holds_a_results_folder(tmp_path):
+    """A second writer of the same folder is refused, naming the holder; the lock goes when its
+    holder lets it go (or dies: the operating system drops a flock with its process)."""
+    folder = tmp_path / "out"
+    with results.Hold(folder):
+        with pytest.raises(results.Busy, match=rf"another run \(pid {os.getpid()}\) is writing"):
+            results.Hold(folder)
+        results.Hold(tmp_path / "other").release()  # another folder is not held
+    with results.Hold(folder):  # free again
+        pass
+
+
+def test_holding_a_folder_clears_what_a_killed_run_left(tmp_path):
+    """A run killed while writing leaves its working copy; killed between the two renames of
+    the swap, the earlier results moved aside. The next run that holds the folder removes the
+    one and puts the other back."""
+    final = tmp_path / "out"
+    (tmp_path / ".out.staging-dead").mkdir()
+    (tmp_path / ".out.staging-dead" / "metrics.json").write_text("{}")
+    aside = tmp_path / ".out.old-dead"
+    aside.mkdir()
+    (aside / "metrics.json").write_text('{"kept": 1}')
+    (tmp_path / ".other.staging-x").mkdir()  # another folder's: not touched
+    with results.Hold(final):
+        pass
+    assert not (tmp_path / ".out.staging-dead").exists() and not aside.exists()
+    assert json.loads((final / "metrics.json").read_text()) == {"kept": 1}
+    assert (tmp_path / ".other.staging-x").is_dir()
+    # with the results in place, a copy moved aside is stale: removed
+    aside.mkdir()
+    with results.Hold(final):
+        pass
+    assert not aside.exists() and (final / "metrics.json").exists()
+    assert not list(tmp_path.glob(".out.lock"))  # released: no file left beside the results

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -74,6 +76,9 @@ def test_the_paper_profile_passes_unchanged():
         ("learners.cma_es.popsize=1", r"learners.cma_es.popsize=1 is invalid"),
         ("rcm_map.grid=[0,3]", r"rcm_map.grid=\[0, 3\] is invalid"),
         ("rcm_map.extent=[-0.1,0.1]", r"rcm_map.extent=\[-0.1, 0.1\] is invalid"),
+        ("pi2.new.snapshots=[1000]", r"pi2.new.snapshots=\[1000\] is invalid: none lies with"),
+        ("pi2.original.snapshots=[-1000,600]", r"pi2.original.snapshots=.* none lies within"),
+        ("pi2.original.n_updates=50", None),  # 100 is dropped, 0, 10, 30 and -1 kept
     ],
 )
 def test_a_bad_setting_is_refused_naming_the_key(override, message):
@@ -123,9 +128,12 @@ def test_own_demonstrations_must_pass_rcm_original(tmp_path):
     off = np.asarray(cfg.rcm.original) + [0.0367, 0.0, 0.0]
     _write(tmp_path, demos.record(cfg.demos, rcm=off, goal=cfg.goal, seed=1))
     with pytest.raises(
-        ValueError, match=r"demonstration \d of 7 .* passes 3\d\.\d mm from rcm.original"
-    ):
+        ValueError,
+        match=r"demonstration (\d) of 7 \([^)]*demo(\d)\.csv\) passes 3\d\.\d mm from rcm.orig",
+    ) as e:
         check(compose(["demos=file", f"demos.path={tmp_path}"]))
+    k, file = re.search(r"demonstration (\d) of 7 \([^)]*demo(\d)\.csv\)", str(e.value)).groups()
+    assert int(file) == int(k) - 1  # the message names the file (sorted: the K-th is demoK-1)
     # told where they really pass, the run is accepted
     ok = check(
         compose(
@@ -144,8 +152,12 @@ def test_nulls_are_resolved_from_the_demonstrations(tmp_path):
     cfg = compose()
     recordings = demos.record(cfg.demos, rcm=cfg.rcm.original, goal=cfg.goal, seed=2)
     _write(tmp_path, recordings)
-    # the estimate's depth is uncertain by ~1 cm (estimate_rcm): a wider wall tolerance keeps
-    # the default rcm.new on the wall through it
+    # the estimate's depth is uncertain by ~1 cm (estimate_rcm): the default rcm.new is then
+    # off the estimated wall, and the message says that the estimate is why
+    nulls = ["demos=file", f"demos.path={tmp_path}", "goal=null", "rcm.original=null"]
+    with pytest.raises(ValueError, match=r"rcm.new=.*below.*rcm.original=null placed the inc"):
+        check(compose(nulls))
+    # a wider wall tolerance keeps the default rcm.new on the wall through it
     resolved = check(
         compose(
             [

@@ -49,6 +49,8 @@ __version__ = "0.3.0"
 #: Top-level name -> (module, attribute).
 _NAMES = {
     "DMP": ("core.dmp", "DMP"),
+    "DMPSettings": ("core.dmp", "DMPSettings"),
+    "SkillSettings": ("core.skill", "SkillSettings"),
     "GMR": ("core.gmr", "GMR"),
     "Skill": ("core.skill", "Skill"),
     "fit_gmm": ("core.gmr", "fit_gmm"),
@@ -67,6 +69,8 @@ _NAMES = {
     "CMAES": ("learning.cma_es", "CMAES"),
     "solve_optimum": ("learning.optimum", "solve"),
     "Phantom": ("sim.phantom", "Phantom"),
+    "PhantomSettings": ("sim.phantom", "PhantomSettings"),
+    "RobotSettings": ("sim.robot.execution", "RobotSettings"),
     "run_robot": ("sim.robot.execution", "run"),
 }
 _PACKAGES = (

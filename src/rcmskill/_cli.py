@@ -1,5 +1,5 @@
-"""What every ``python -m rcmskill.<command>`` shares: a Ctrl-C at any moment is one line and
-exit status 130, never a traceback, even while the command's own imports load.
+"""What every ``python -m rcmskill.<command>`` shares: a Ctrl-C (or a SIGTERM) at any moment is
+one line and exit status 130, never a traceback, even while the command's own imports load.
 
 Nothing here imports more than the standard library, so that the guard is in place before the
 command's modules (NumPy, Hydra, papermill: about a second) are imported.
@@ -30,12 +30,17 @@ def command(prog: str, module: str, function: str = "main", *args) -> None:
         # The imports first, with a Ctrl-C only noted: a library may swallow a KeyboardInterrupt
         # raised inside its import (an extension module's init), and the run would go on.
         previous = signal.signal(signal.SIGINT, lambda signum, frame: hits.append(signum))
+        signal.signal(signal.SIGTERM, lambda signum, frame: hits.append(signum))
         try:
             mod = importlib.import_module(module)
             for name in getattr(mod, "PRELOAD", ()):
                 importlib.import_module(name)
         finally:
             signal.signal(signal.SIGINT, previous)
+            # SIGTERM (a cluster's scheduler, ``timeout``, ``kill``) then stops a run the way
+            # Ctrl-C does: kernels and workers stopped, the working copy removed, the earlier
+            # results unchanged
+            signal.signal(signal.SIGTERM, _terminated)
         if hits:
             raise KeyboardInterrupt
         status = getattr(mod, function)(*args)
@@ -45,6 +50,10 @@ def command(prog: str, module: str, function: str = "main", *args) -> None:
         print(f"{prog}: interrupted", file=sys.stderr, flush=True)
         sys.exit(EXIT_INTERRUPTED)
     sys.exit(status)
+
+
+def _terminated(signum, frame) -> None:
+    raise KeyboardInterrupt
 
 
 def interrupted(e: BaseException | None) -> bool:

@@ -129,6 +129,17 @@ def sensor_to_base(units: Units | str = Units.m, transform=None) -> tuple[np.nda
 
 def _read_csv(path: Path, to_base) -> list[tuple[np.ndarray, np.ndarray, str]]:
     src = str(path)
+    try:
+        return _parse_csv(path, src, to_base)
+    except UnicodeDecodeError as e:
+        line = path.read_bytes()[: e.start].count(b"\n") + 1
+        raise ValueError(
+            f"{src}: line {line}: not UTF-8 text (byte {e.object[e.start]:#04x}): expected a CSV "
+            "of numbers with the header 't,x,y,z'"
+        ) from None
+
+
+def _parse_csv(path: Path, src: str, to_base) -> list[tuple[np.ndarray, np.ndarray, str]]:
     with open(path, newline="", encoding="utf-8-sig") as f:
         reader = csv.reader(f)
         header = next(reader, None)
@@ -170,7 +181,10 @@ def _read_npz(path: Path, to_base, rate: float) -> list[tuple[np.ndarray, np.nda
         with np.load(path, allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in ("X", "demos", "t") if k in npz.files}
     except (OSError, EOFError, TypeError, ValueError, zipfile.BadZipFile) as err:
-        msg = f"{src}: cannot read as an NPZ archive (allow_pickle=False): {err}"
+        with open(path, "rb") as f:
+            zipped = f.read(4) == b"PK\x03\x04"
+        why = err if zipped else "it is not a zip archive (an .npz file is one, from numpy.savez)"
+        msg = f"{src}: cannot read as an NPZ archive (allow_pickle=False): {why}"
         raise ValueError(msg) from None
     key = next((k for k in ("X", "demos") if k in arrays), None)
     if key is None:

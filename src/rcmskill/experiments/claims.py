@@ -102,7 +102,13 @@ def failed(metrics_json: dict) -> list[str]:
         for name, c in sorted((entry.get("claims") or {}).items()):
             if not c["passed"]:
                 value = c["value"]
-                shown = f"{value:.4g}" if isinstance(value, float) else str(value)
+                shown = (
+                    "no value"
+                    if value is None
+                    else f"{value:.4g}"
+                    if isinstance(value, float)
+                    else str(value)
+                )
                 lines.append(
                     f"{notebook}: claim {name!r} failed: {c['metric']} = {shown}, needs "
                     f"{c['op']} {c['threshold']:g} ({c['text']})"

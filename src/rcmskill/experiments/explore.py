@@ -132,7 +132,7 @@ class Explorer:
             If the offset lies outside ``rcm_map.extent`` (naming it).
         """
         offset = np.asarray(offset, dtype=float)
-        if offset.shape != (2,) or np.any(np.abs(offset) > self.extent + 1e-12):
+        if offset.shape != (2,) or not np.all(np.abs(offset) <= self.extent + 1e-12):
             raise ValueError(
                 f"offset={offset.tolist()} must be two numbers within rcm_map.extent="
                 f"{self.extent.tolist()} (m from rcm.original)"
@@ -184,7 +184,20 @@ class Explorer:
         """
         if choice.learner not in LEARNERS:
             raise ValueError(f"learner={choice.learner!r} must be one of {list(LEARNERS)}")
+        seed = choice.seed
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not (
+            0 <= seed < 2**63
+        ):
+            raise ValueError(f"seed={seed!r} must be an integer in [0, 2**63)")
         cfg = self.config(choice)
+        if choice.learner == "pi2":  # the others check their budgets themselves
+            k = int(cfg.pi2.new.n_rollouts)
+            b = choice.budget
+            if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or b < k:
+                raise ValueError(
+                    f"budget={b!r} must be an integer >= {k} for pi2 (one update of "
+                    f"pi2.new.n_rollouts={k} rollouts)"
+                )
         learned = self.skill(choice.seed)
         port = np.asarray(cfg.rcm.new, dtype=float)
         problem = new_rcm_problem(cfg, learned)

@@ -1001,9 +1001,10 @@ def solve(
 
     Examples
     --------
+    >>> skill = learn_skill(demos.synthesize(seed=0))  # doctest: +SKIP
     >>> opt = solve(new_problem(skill))       # doctest: +SKIP
     >>> opt.cost, opt.passage_step, opt.n_solves  # doctest: +SKIP
-    (1381907.1..., 498, 4)
+    (1440782.89..., 498, 4)
     """
     start_time = time.perf_counter()
     if not (isinstance(workers, (int, np.integer)) and workers >= 1):

@@ -123,7 +123,8 @@ class OriginalTask(PI2Settings):
     terminal_weight : float
         ``w_T`` of the terminal cost ``w_T ||X_N - g||``.
     snapshots : list of int
-        Updates whose rollouts are kept (negative counts from the end).
+        Updates whose rollouts are kept (negative counts from the end; those beyond a shorter
+        run are dropped, and at least one must lie within it).
     """
 
     n_updates: int = setting(600, rule=integer(1, 10_000_000))

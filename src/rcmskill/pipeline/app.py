@@ -35,6 +35,7 @@ from .._cli import EXIT_INTERRUPTED
 from ..experiments import EXPERIMENTS, LONG, NOTEBOOKS
 from ..experiments import sections as experiment_sections
 from . import results as res
+from .progress import say
 
 __all__ = [
     "EXIT_CLAIMS",
@@ -53,6 +54,18 @@ RUN_KEYS = ("notebooks", "jobs", "paths", "log_level", "allow_failed_claims")
 #: What a results folder holds that no run of the app made (kept across runs, never checked):
 #: JupyterLab's results, the seed sweep's summary, the benchmark's rows.
 KEPT = ("interactive", "seeds", "bench.json")
+#: What a run writes into its folder (a folder holding anything else is not one of its own).
+WRITTEN = (
+    "config.yaml",
+    "provenance.json",
+    "timings.json",
+    "metrics.json",
+    "data",
+    "figures",
+    "notebooks",
+    "export",
+    "traceback",
+)
 #: The parameters the app gives every notebook: the run's Hydra overrides, where to write, the
 #: run's cache, how to show progress.
 PARAMETERS = ("overrides", "results_dir", "cache_dir", "progress")
@@ -123,6 +136,41 @@ def _results_path(cfg) -> Path:
     return Path.cwd() / path
 
 
+def _check_folder(final: Path, value) -> None:
+    """Refuse a results path that cannot be a folder, naming the key, before anything runs."""
+    here = Path.cwd().resolve()
+    if final.resolve() == here or final.resolve() in here.parents:
+        raise Refused(
+            f"paths.results={value} is the folder this command runs in, or holds it: a run "
+            "replaces its results folder; choose a folder inside it"
+        )
+    if final.exists() and not final.is_dir():
+        raise Refused(f"paths.results={value} is a file ({_shown(final)}), not a folder")
+    for above in final.parents:
+        if above.exists():
+            if not above.is_dir():
+                raise Refused(
+                    f"paths.results={value} cannot be a folder: {_shown(above)} is a file"
+                )
+            break
+    if not final.is_dir():
+        return
+    content = [p for p in final.iterdir() if p.name not in KEPT and not p.name.startswith(".")]
+    foreign = sorted(p.name for p in content if p.name not in WRITTEN)
+    ours = (final / "config.yaml").is_file() and (final / "provenance.json").is_file()
+    if content and (foreign or not ours):
+        what = (
+            f"files a run does not write ({', '.join(foreign[:5])}"
+            f"{', ...' if len(foreign) > 5 else ''})"
+            if foreign
+            else "no config.yaml and provenance.json of a run"
+        )
+        raise Refused(
+            f"{_shown(final)} holds {what}: it is not a results folder of this app, and a run "
+            "would replace it; choose another folder (paths.results=...) or move it away"
+        )
+
+
 def _shown(path: Path) -> str:
     """``path`` relative to the launch directory where it lies inside it."""
     try:
@@ -169,13 +217,7 @@ def _prepare(final: Path, plain: dict, names: list[str]) -> tuple[Path, dict | N
     """The working copy: fresh, or a copy of the folder to merge into (checked)."""
     old = None
     if final.exists():
-        content = [p for p in final.iterdir() if p.name not in KEPT and not p.name.startswith(".")]
         config = final / "config.yaml"
-        if content and not config.exists():
-            raise Refused(
-                f"{_shown(final)} holds files but no config.yaml: it was not written by a run "
-                "of this app; choose another folder (paths.results=...) or move it away"
-            )
         if config.exists():
             import yaml
 
@@ -318,18 +360,19 @@ def _provenance(
 
 
 def _run(cfg_node, *, mode: str, prog: str, log) -> int:
-    from omegaconf import OmegaConf
     from omegaconf.errors import MissingMandatoryValue
 
-    from .config import to_plain, to_yaml
+    from .config import to_plain, to_yaml, typed_config
     from .validate import check
 
     try:
-        typed = OmegaConf.to_object(cfg_node)
+        typed = typed_config(cfg_node)
     except MissingMandatoryValue as e:
         key = e.full_key
         hint = " (demos=file needs demos.path=FILE, DIR or GLOB)" if key == "demos.path" else ""
         raise Refused(f"{key} is missing: set {key}=...{hint}") from None
+    except ValueError as e:
+        raise Refused(str(e)) from None
     try:
         cfg = check(typed)
     except ValueError as e:
@@ -345,57 +388,87 @@ def _run(cfg_node, *, mode: str, prog: str, log) -> int:
 
     _TIMES.clear()
     started, t_start = _now(), time.perf_counter()
-    work, old = _prepare(final, plain, names)  # removes its own partial copy if interrupted
+    _check_folder(final, cfg.paths.results)
     try:
-        quiet_kernels(cfg.log_level != "warning", code_version())
-        (work / res.RUN_MARKER).write_text("")
-        t0 = time.perf_counter()
-        if mode == "notebooks":
-            errors = _execute_notebooks(cfg, names, work, final, log)
-        else:
-            errors = _execute_direct(cfg, names, work, log)
-        wall = time.perf_counter() - t0
-        failed = {n: e for n, e in errors.items() if e is not None}
-        if failed:
-            kept = res.discard(work, keep_as=final.with_name(final.name + ".failed"))
-            lines = []
-            for name, err in failed.items():
-                what = f"{getattr(err, 'ename', type(err).__name__)}: {getattr(err, 'evalue', err)}"
-                where = (
-                    kept / "notebooks" / f"{NOTEBOOKS[name]}.ipynb"
-                    if mode == "notebooks"
-                    else kept / "traceback" / f"{name}.txt"
+        hold = res.Hold(final)  # one run at a time writes a folder (and cleans what a kill left)
+    except res.Busy as e:
+        raise Refused(
+            f"{e} (paths.results={cfg.paths.results}): wait for it to end, or write elsewhere "
+            "(paths.results=...)"
+        ) from None
+    except OSError as e:
+        where = f" ({e.filename})" if e.filename else ""
+        raise Refused(
+            f"paths.results={cfg.paths.results}: cannot write there: {e.strerror or e}{where}"
+        ) from None
+    with hold:
+        try:
+            work, old = _prepare(final, plain, names)  # removes its own partial copy if interrupted
+        except OSError as e:  # e.g. a folder it may not write in
+            where = f" ({e.filename})" if e.filename else ""
+            raise Refused(
+                f"paths.results={cfg.paths.results}: cannot write there: {e.strerror or e}{where}"
+            ) from None
+        try:
+            quiet_kernels(cfg.log_level != "warning", code_version())
+            (work / res.RUN_MARKER).write_text("")
+            t0 = time.perf_counter()
+            if mode == "notebooks":
+                errors = _execute_notebooks(cfg, names, work, final, log)
+            else:
+                errors = _execute_direct(cfg, names, work, log)
+            wall = time.perf_counter() - t0
+            failed = {n: e for n, e in errors.items() if e is not None}
+            for n in names:  # a job that never reported (its worker died) did not run
+                if n not in errors:
+                    failed[n] = RuntimeError("it did not run")
+            if failed:
+                kept = res.discard(work, keep_as=final.with_name(final.name + ".failed"))
+                lines = []
+                for name, err in failed.items():
+                    kind = getattr(err, "ename", type(err).__name__)
+                    what = f"{kind}: {getattr(err, 'evalue', err)}"
+                    where = (
+                        kept / "notebooks" / f"{NOTEBOOKS[name]}.ipynb"
+                        if mode == "notebooks"
+                        else kept / "traceback" / f"{name}.txt"
+                    )
+                    lines.append(f"{name} failed ({what}); its traceback: {_shown(where)}")
+                state = (
+                    f"the results in {_shown(final)} are unchanged"
+                    if final.exists()
+                    else f"nothing was written to {_shown(final)}"
                 )
-                lines.append(f"{name} failed ({what}); its traceback: {_shown(where)}")
-            state = (
-                f"the results in {_shown(final)} are unchanged"
-                if final.exists()
-                else f"nothing was written to {_shown(final)}"
-            )
-            raise Refused("; ".join(lines) + f"; {state}")
-        from .export import write_skill
+                raise Refused("; ".join(lines) + f"; {state}")
+            from .export import write_skill
 
-        write_skill(work, cfg, work / ".cache")  # from the run's cache, before it goes
-        shutil.rmtree(work / ".cache", ignore_errors=True)
-        merged = list(names)
-        if old is not None:
-            present = set(old.get("notebooks", [])) | set(names)
-            merged = [n for n in EXPERIMENTS if n in present]
-        import dataclasses
+            write_skill(work, cfg, work / ".cache")  # from the run's cache, before it goes
+            shutil.rmtree(work / ".cache", ignore_errors=True)
+            merged = list(names)
+            if old is not None:
+                present = set(old.get("notebooks", [])) | set(names)
+                merged = [n for n in EXPERIMENTS if n in present]
+            import dataclasses
 
-        written = dataclasses.replace(cfg, notebooks=merged)
-        (work / "config.yaml").write_text(to_yaml(written))
-        old_prov = res.read_metrics(work, "provenance.json") if old is not None else {}
-        _provenance(work, written, names, old_prov, started, dict(_TIMES), wall)
-        (work / res.RUN_MARKER).unlink()
-    except BaseException:
-        if work.exists():
-            res.discard(work)
-        raise
+            written = dataclasses.replace(cfg, notebooks=merged)
+            (work / "config.yaml").write_text(to_yaml(written))
+            old_prov = res.read_metrics(work, "provenance.json") if old is not None else {}
+            _provenance(work, written, names, old_prov, started, dict(_TIMES), wall)
+            (work / res.RUN_MARKER).unlink()
+        except BaseException:
+            if work.exists():
+                res.discard(work)
+            raise
+        try:
+            out = res.commit(work, final)
+        except KeyboardInterrupt:
+            if work.exists():  # it came before the swap began: the earlier results are unchanged
+                res.discard(work)
+                raise
+            raise InterruptedAfterWriting(_shown(final)) from None  # held until the swap was done
     try:
-        out = res.commit(work, final)
         return _report(out, names, cfg, prog, log, time.perf_counter() - t_start)
-    except KeyboardInterrupt:  # held until the swap was done, or after it: the results are written
+    except KeyboardInterrupt:  # after the swap: the results are written
         raise InterruptedAfterWriting(_shown(final)) from None
 
 
@@ -407,12 +480,12 @@ def _report(out: Path, names, cfg, prog: str, log, took: float) -> int:
     metrics = res.read_metrics(out)
     missed = failed_claims({n: metrics[n] for n in names if n in metrics})
     for line in missed:
-        print(f"{prog}: MISSED {line}", file=sys.stderr)
+        say(f"{prog}: MISSED {line}", sys.stderr)
     if missed and not cfg.allow_failed_claims:
-        print(
+        say(
             f"{prog}: {len(missed)} claim(s) missed; the results are written. Exit status "
             f"{EXIT_CLAIMS} (allow_failed_claims=true to exit 0)",
-            file=sys.stderr,
+            sys.stderr,
         )
         return EXIT_CLAIMS
     return 0
@@ -442,7 +515,7 @@ def main(cfg_node, *, mode: str, prog: str) -> int:
     """
 
     def log(text: str) -> None:
-        print(text, flush=True)
+        say(text)
 
     multirun = _is_multirun()
     try:
@@ -452,7 +525,7 @@ def main(cfg_node, *, mode: str, prog: str) -> int:
             raise SystemExit(f"{prog}: {e}") from None
         status, message = EXIT_ERROR, str(e)
     except InterruptedAfterWriting as e:
-        print(f"{prog}: interrupted after the results were written to {e}", file=sys.stderr)
+        say(f"{prog}: interrupted after the results were written to {e}", sys.stderr)
         raise SystemExit(EXIT_INTERRUPTED) from None
     except (KeyboardInterrupt, _interrupted()):
         stopped = (
@@ -460,7 +533,7 @@ def main(cfg_node, *, mode: str, prog: str) -> int:
             if mode == "notebooks"
             else "the experiments stopped"
         )
-        print(f"{prog}: interrupted; {stopped}; the earlier results are unchanged", file=sys.stderr)
+        say(f"{prog}: interrupted; {stopped}; the earlier results are unchanged", sys.stderr)
         raise SystemExit(EXIT_INTERRUPTED) from None
     else:
         message = None
@@ -491,9 +564,9 @@ def _job_report(status: int, message: str | None, prog: str) -> None:
     if status == EXIT_ERROR:
         entry = {"job": hc.job.num, "overrides": list(hc.overrides.task), "error": message}
         marker.write_text(json.dumps(entry, indent=2) + "\n")
-        print(
+        say(
             f"{prog}: job {hc.job.num} ({' '.join(hc.overrides.task)}) failed: {message}",
-            file=sys.stderr,
+            sys.stderr,
         )
     else:
         marker.unlink(missing_ok=True)
@@ -517,10 +590,10 @@ class SweepReport:
             _SWEEP["failed"].append(json.loads(marker.read_text()))
         _SWEEP["claims"] += sorted(str(p.parent) for p in root.glob("*/CLAIMS_MISSED"))
         if _SWEEP["failed"]:
-            print(
+            say(
                 f"rcmskill: {len(_SWEEP['failed'])} job(s) of the sweep failed (FAILED.json in "
                 f"their folders): jobs {[f['job'] for f in _SWEEP['failed']]}",
-                file=sys.stderr,
+                sys.stderr,
             )
 
     def on_run_start(self, config, **kwargs):

@@ -319,10 +319,36 @@ def to_yaml(cfg) -> str:
     return OmegaConf.to_yaml(_node(cfg))
 
 
-def _typed(node) -> Config:
+def typed_config(node) -> Config:
+    """The typed config of a composed node; a key the schema does not have is refused (Hydra
+    lets ``+key=value`` add one, and the dataclass would drop it without a word)."""
     from omegaconf import OmegaConf
 
-    return OmegaConf.to_object(node)
+    typed = OmegaConf.to_object(node)
+    extra = unknown_keys(OmegaConf.to_container(node, resolve=False), typed)
+    if extra:
+        key, near = extra[0]
+        hint = f"; did you mean {near}?" if near else ""
+        raise ValueError(
+            f"{key} is not a setting of the config{hint} (every key: docs/keys.md, or --cfg job)"
+        )
+    return typed
+
+
+def unknown_keys(plain: dict, obj, prefix: str = "") -> list[tuple[str, str | None]]:
+    """Keys of ``plain`` (nested dicts) that the dataclass ``obj`` has no field for, each with
+    the nearest existing key (or None): ``[("pi2.new.n_rolouts", "pi2.new.n_rollouts")]``."""
+    import difflib
+
+    names = [f.name for f in dataclasses.fields(obj)]
+    out: list[tuple[str, str | None]] = []
+    for key, value in plain.items():
+        if key not in names:
+            near = difflib.get_close_matches(str(key), names, n=1)
+            out.append((f"{prefix}{key}", f"{prefix}{near[0]}" if near else None))
+        elif isinstance(value, dict) and dataclasses.is_dataclass(getattr(obj, key)):
+            out += unknown_keys(value, getattr(obj, key), f"{prefix}{key}.")
+    return out
 
 
 def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
@@ -342,7 +368,7 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
         GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         node = hydra_compose("config", overrides=list(overrides))
-    return _typed(node)
+    return typed_config(node)
 
 
 def from_plain(plain: dict) -> Config:
@@ -365,7 +391,7 @@ def from_plain(plain: dict) -> Config:
     unknown = sorted(set(plain) - {f.name for f in dataclasses.fields(Config)})
     if unknown:
         raise ValueError(f"unknown config section(s) {unknown}")
-    return _typed(OmegaConf.merge(base, dict(plain)))
+    return typed_config(OmegaConf.merge(base, dict(plain)))
 
 
 def check_settings(cfg: Config) -> Config:

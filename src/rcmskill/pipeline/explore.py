@@ -212,6 +212,9 @@ class ExploreApp:
                 timings[key] = time.perf_counter() - t0
                 self.timings = dict(timings)
                 self._show_numbers(result)
+                if result.plan is None:  # no posture reaches it: there is no run to make
+                    self.status.value = _status(choice.learner, timings, "; nothing to run")
+                    break
                 self.status.value = _status(choice.learner, timings, then)
             self._draw_robot()
             self._current(generation)

@@ -80,7 +80,12 @@ class NotebookRunner:
         with self._lock:
             self._kernels[name] = km
         t0 = time.perf_counter()
-        extra = ["--log-level=ERROR"] if self.quiet else []
+        # the terminal's progress lines (written to the kernel's inherited standard error) stay
+        # on the terminal: ipykernel would copy that descriptor's output into the executed
+        # notebook, whose bytes would then depend on how fast the run went
+        extra = ["--IPKernelApp.capture_fd_output=False"]
+        if self.quiet:
+            extra.append("--log-level=ERROR")
         try:
             papermill.execute_notebook(
                 str(source),
@@ -141,8 +146,6 @@ class NotebookRunner:
         logging.getLogger("papermill").setLevel(logging.WARNING)
         logging.getLogger("traitlets").setLevel(logging.ERROR)
         n = len(jobs)
-        for i, (_, source, _, _) in enumerate(jobs, start=1):
-            self.log(f"[{i}/{n}] {source.name} queued")
         todo: queue.Queue = queue.Queue()
         for i, job in enumerate(jobs, start=1):
             todo.put((i, job))
@@ -154,16 +157,21 @@ class NotebookRunner:
                     i, job = todo.get_nowait()
                 except queue.Empty:
                     return
-                name, result = self._one(i, n, *job)
+                try:
+                    name, result = self._one(i, n, *job)
+                except Exception as e:  # noqa: BLE001 - e.g. its progress line could not be
+                    name, result = job[0], e  # printed: the job counts as failed, not as absent
                 out[name] = result
 
         threads = [
             threading.Thread(target=worker, name=f"notebooks-{k}", daemon=True)
             for k in range(max(1, min(self.n_workers, n)))
         ]
-        for t in threads:
-            t.start()
-        try:
+        try:  # from the first line on: an interrupt at any moment stops what has started
+            for i, (_, source, _, _) in enumerate(jobs, start=1):
+                self.log(f"[{i}/{n}] {source.name} queued")
+            for t in threads:
+                t.start()
             for t in threads:
                 while t.is_alive():
                     t.join(timeout=0.2)  # a short wait: Ctrl-C is delivered between them
@@ -172,13 +180,14 @@ class NotebookRunner:
             # what papermill and jupyter_client log about the kernels killed below is noise now
             logging.disable(logging.CRITICAL)
             deadline = time.monotonic() + STOP_WAIT
-            while time.monotonic() < deadline and any(t.is_alive() for t in threads):
+            while time.monotonic() < deadline and any(t.is_alive() for t in threads if t.ident):
                 self._kill_kernels()  # again: a kernel may have started since
                 for t in threads:
-                    t.join(timeout=0.1)
+                    if t.ident is not None:  # started
+                        t.join(timeout=0.1)
             self._kill_kernels()
             raise Interrupted from None
-        return {name: out[name] for name, _, _, _ in jobs if name in out}
+        return {name: out.get(name, RuntimeError("it did not run")) for name, _, _, _ in jobs}
 
 
 #: Seconds an interrupted run waits for its notebook threads to see their kernels die.

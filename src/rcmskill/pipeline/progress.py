@@ -5,16 +5,45 @@ An experiment calls ``progress(done, total)`` as its parallel loop finishes a ru
 (the app's: one line ``[label] done/total runs, elapsed, left`` at most every 10 s or 10 % on
 the terminal the app runs in, which is a kernel's inherited standard error), ``"notebook"`` (a
 tqdm bar, in JupyterLab), or ``"none"`` (None).
+
+Every line goes through :func:`say`: a reader that went away (``| head``, a closed pager or
+terminal) silences the lines still to come, and the run goes on to write its results.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
-__all__ = ["MODES", "Lines", "reporter"]
+__all__ = ["MODES", "Lines", "reporter", "say"]
 
 MODES = ("terminal", "notebook", "none")
+
+
+def say(text: str, stream=None) -> None:
+    """Print one line to ``stream`` (standard output by default), flushed.
+
+    A closed pipe (``BrokenPipeError``) does not stop the caller: the stream's file
+    descriptor is pointed at the null device, so this line, the ones after it and the
+    interpreter's last flush go nowhere instead of raising.
+    """
+    stream = sys.stdout if stream is None else stream
+    try:
+        print(text, file=stream, flush=True)
+    except BrokenPipeError:
+        _silence(stream)
+
+
+def _silence(stream) -> None:
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, stream.fileno())
+        finally:
+            os.close(null)
+    except (OSError, ValueError, AttributeError):  # not a file: nothing more to stop
+        pass
 
 
 class Lines:
@@ -30,10 +59,9 @@ class Lines:
             return
         self._shown = (elapsed, done)
         left = elapsed / max(done, 1) * (total - done)
-        print(
+        say(
             f"[{self.label}] {done}/{total} runs, {elapsed:.0f} s elapsed, ~{left:.0f} s left",
-            file=sys.__stderr__,
-            flush=True,
+            sys.__stderr__,
         )
 
 

@@ -38,6 +38,8 @@ import numpy as np
 
 __all__ = [
     "RUN_MARKER",
+    "Busy",
+    "Hold",
     "atomic_write",
     "commit",
     "discard",
@@ -251,7 +253,7 @@ def save(results_dir: str | os.PathLike, outcome, *, config=None) -> dict[str, l
 
 @contextmanager
 def uninterrupted():
-    """Hold a Ctrl-C (SIGINT) until the block is done, then raise it as KeyboardInterrupt.
+    """Hold a Ctrl-C (SIGINT) or SIGTERM until the block is done, then raise KeyboardInterrupt.
 
     For the few steps that must not stop half-way (swapping a results folder, removing a
     working copy). Outside the main thread (where no signal handler can be set) it does nothing.
@@ -260,13 +262,89 @@ def uninterrupted():
         yield
         return
     held = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
+    previous = {
+        sig: signal.signal(sig, lambda signum, frame: held.append(signum))
+        for sig in (signal.SIGINT, signal.SIGTERM)
+    }
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     if held:
         raise KeyboardInterrupt
+
+
+class Busy(Exception):
+    """Another run holds the results folder (:class:`Hold`)."""
+
+
+class Hold:
+    """The one run that writes ``results_dir`` now: an exclusive lock on ``.<name>.lock``
+    beside it, removed when released (the operating system drops the lock of a process that
+    dies, however it dies; the next run then takes the file over).
+
+    Taken, it first clears what a killed run left: its working copies (``.<name>.staging-*``)
+    and, if it died between the two renames of :func:`commit`, the earlier results it had moved
+    aside (``.<name>.old-*``), which go back in place. Use as ``with Hold(path): ...``.
+
+    Raises
+    ------
+    Busy
+        If another process holds it (its pid named).
+    OSError
+        If the lock file cannot be made there.
+    """
+
+    def __init__(self, results_dir: str | os.PathLike):
+        final = Path(results_dir).resolve()
+        final.parent.mkdir(parents=True, exist_ok=True)
+        self.path = final.parent / f".{final.name}.lock"
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip()
+                os.close(fd)
+                raise Busy(f"another run (pid {holder or '?'}) is writing to {final}") from None
+            try:  # the file locked is still the one at the path (not one a releaser removed)
+                if os.stat(self.path).st_ino == os.fstat(fd).st_ino:
+                    break
+            except FileNotFoundError:
+                pass
+            os.close(fd)
+        self._fd = fd
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        _recover(final)
+
+    def __enter__(self) -> Hold:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+    def release(self) -> None:
+        if self._fd is not None:
+            try:
+                os.unlink(self.path)  # while still locked: a waiting run then makes its own
+            except FileNotFoundError:
+                pass
+            os.close(self._fd)
+            self._fd = None
+
+
+def _recover(final: Path) -> None:
+    """Under the lock: remove dead runs' working copies; put back results moved aside."""
+    with uninterrupted():
+        for left in final.parent.glob(f".{final.name}.staging-*"):
+            shutil.rmtree(left, ignore_errors=True)
+        aside = sorted(final.parent.glob(f".{final.name}.old-*"), key=lambda p: p.stat().st_mtime)
+        if aside and not final.exists():
+            os.rename(aside.pop(), final)
+        for left in aside:
+            shutil.rmtree(left, ignore_errors=True)
 
 
 def stage(results_dir: str | os.PathLike, copy: bool = True) -> Path:

@@ -69,6 +69,15 @@ def _learning(cfg: Config, n_steps: int) -> None:
             make("pi2", getattr(cfg.pi2, name))
         except ValueError as e:
             raise ValueError(f"pi2.{name}: {e}") from None
+        task = getattr(cfg.pi2, name)
+        n = int(task.n_updates)
+        inside = [int(u) for u in task.snapshots if -n <= int(u) < n]
+        if not inside:  # those beyond a short run are dropped; with none, no figure to draw
+            raise ValueError(
+                f"pi2.{name}.snapshots={list(task.snapshots)} is invalid: none lies within the "
+                f"run's updates ({-n} <= u < {n} with pi2.{name}.n_updates={n}; negative counts "
+                "from the end)"
+            )
     if cfg.learner.name != "pi2":
         try:
             make(cfg.learner.name, cfg.learner)
@@ -109,8 +118,10 @@ def _demonstrations(cfg: Config) -> tuple[Config, np.ndarray]:
                     f"{key}=null takes it from your demonstrations (demos=file); the synthetic "
                     f"demonstrator needs {key} set"
                 )
-        try:
-            X = demos_mod.synthesize(d, rcm=cfg.rcm.original, goal=cfg.goal, seed=0)
+        from ..experiments import load_demonstrations
+
+        try:  # the run's own demonstrations (its seed), which the checks below look at
+            X = load_demonstrations(cfg)
         except ValueError as e:
             raise ValueError(f"demos: {e}") from None
         return cfg, X
@@ -127,8 +138,14 @@ def _demonstrations(cfg: Config) -> tuple[Config, np.ndarray]:
     if len(far):
         estimate, _ = demos_mod.estimate_rcm(X)
         worst = int(far[np.argmax(miss[far])])
+        sources = [  # the file (and the demonstration in it) of each, in the loaded order
+            source
+            for *_, source in demos_mod.load_recordings(
+                d.path, rate=float(d.rate), units=d.units, transform=d.transform
+            )
+        ]
         raise ValueError(
-            f"demos: demonstration {worst + 1} of {len(X)} ({d.path}) passes "
+            f"demos: demonstration {worst + 1} of {len(X)} ({sources[worst]}) passes "
             f"{miss[worst] * 1e3:.1f} mm from rcm.original={_fmt(rcm)} ({len(far)} pass "
             f"farther than demos.rcm_tolerance = {tol * 1e3:.1f} mm): set rcm.original where "
             f"your demonstrations pass the incision (they come together near "
@@ -185,8 +202,19 @@ def check(cfg: Config) -> Config:
 
     _groups(cfg)
     check_rules(cfg)
+    estimated = cfg.rcm.original is None
     cfg, X = _demonstrations(cfg)
     _learning(cfg, X.shape[1])
-    _geometry(cfg, X)
+    try:
+        _geometry(cfg, X)
+    except ValueError as e:
+        if not estimated:
+            raise
+        raise ValueError(
+            f"{e}; rcm.original=null placed the incision where your demonstrations come "
+            f"together, at {_fmt(cfg.rcm.original)}, and that estimate lies on the insertion "
+            "line, often up to about a centimetre above the wall: give rcm.original where the "
+            "tool passes the incision, or move the other points as said"
+        ) from None
     rcm_map.check(cfg)
     return cfg

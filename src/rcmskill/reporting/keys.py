@@ -50,6 +50,8 @@ def _shown(value) -> str:
         )
     if value is None:
         return "`null`"
+    if value == "???":  # omegaconf's MISSING: a key the choice needs set
+        return "required"
     if isinstance(value, bool):
         return f"`{str(value).lower()}`"
     return f"`{value}`"
@@ -74,9 +76,19 @@ def rows(cfg=None, prefix: str = "") -> list[tuple[str, str, str, str]]:
 
 
 def table() -> str:
-    """The Markdown table of every key."""
+    """The Markdown table of every key: the default choice of each group's, then the keys of
+    its other choices (``demos=file``'s ``demos.path``, ``learner=pibb``'s ...)."""
+    from ..pipeline.config import GROUPS, Config
+
+    everyone = [(key, "", *rest) for key, *rest in rows()]
+    defaults = Config()
+    for group, options in GROUPS.items():
+        for choice, cls in options.items():
+            if cls is not type(getattr(defaults, group)):
+                tag = f" (`{group}={choice}`)"
+                everyone += [(key, tag, *rest) for key, *rest in rows(cls(), f"{group}.")]
     lines = ["| key | default | meaning (class) |", "| --- | --- | --- |"]
-    for key, default, meaning, owner in rows():
+    for key, choice, default, meaning, owner in everyone:
         text = meaning.replace("|", "\\|") or "-"
-        lines.append(f"| `{key}` | {default} | {text} (`{owner}`) |")
+        lines.append(f"| `{key}`{choice} | {default} | {text} (`{owner}`) |")
     return "\n".join(lines)
