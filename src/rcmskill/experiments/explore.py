@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core._settings import integer
 from ..core.geometry import closest_approach, distance_to_segment
 from ..learning import LearnerName, cost_at
 from ._common import SKILL_SECTIONS, Learned, learn, learn_new_rcm, new_rcm_problem, phantom_of
@@ -184,20 +185,15 @@ class Explorer:
         """
         if choice.learner not in LEARNERS:
             raise ValueError(f"learner={choice.learner!r} must be one of {list(LEARNERS)}")
-        seed = choice.seed
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not (
-            0 <= seed < 2**63
-        ):
-            raise ValueError(f"seed={seed!r} must be an integer in [0, 2**63)")
+        if not integer(0, 2**63 - 1).holds(choice.seed):  # the config's seed rule
+            raise ValueError(f"seed={choice.seed!r} must be an integer in [0, 2**63)")
         cfg = self.config(choice)
-        if choice.learner == "pi2":  # the others check their budgets themselves
-            k = int(cfg.pi2.new.n_rollouts)
-            b = choice.budget
-            if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or b < k:
-                raise ValueError(
-                    f"budget={b!r} must be an integer >= {k} for pi2 (one update of "
-                    f"pi2.new.n_rollouts={k} rollouts)"
-                )
+        k = int(cfg.pi2.new.n_rollouts)
+        if choice.learner == "pi2" and not integer(k).holds(choice.budget):  # the others check
+            raise ValueError(  # their budgets themselves
+                f"budget={choice.budget!r} must be an integer >= {k} for pi2 (one update of "
+                f"pi2.new.n_rollouts={k} rollouts)"
+            )
         learned = self.skill(choice.seed)
         port = np.asarray(cfg.rcm.new, dtype=float)
         problem = new_rcm_problem(cfg, learned)

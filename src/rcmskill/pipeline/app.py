@@ -171,6 +171,11 @@ def _check_folder(final: Path, value) -> None:
         )
 
 
+def _unwritable(value, e: OSError) -> Refused:
+    where = f" ({e.filename})" if e.filename else ""
+    return Refused(f"paths.results={value}: cannot write there: {e.strerror or e}{where}")
+
+
 def _shown(path: Path) -> str:
     """``path`` relative to the launch directory where it lies inside it."""
     try:
@@ -397,18 +402,12 @@ def _run(cfg_node, *, mode: str, prog: str, log) -> int:
             "(paths.results=...)"
         ) from None
     except OSError as e:
-        where = f" ({e.filename})" if e.filename else ""
-        raise Refused(
-            f"paths.results={cfg.paths.results}: cannot write there: {e.strerror or e}{where}"
-        ) from None
+        raise _unwritable(cfg.paths.results, e) from None
     with hold:
         try:
             work, old = _prepare(final, plain, names)  # removes its own partial copy if interrupted
         except OSError as e:  # e.g. a folder it may not write in
-            where = f" ({e.filename})" if e.filename else ""
-            raise Refused(
-                f"paths.results={cfg.paths.results}: cannot write there: {e.strerror or e}{where}"
-            ) from None
+            raise _unwritable(cfg.paths.results, e) from None
         try:
             quiet_kernels(cfg.log_level != "warning", code_version())
             (work / res.RUN_MARKER).write_text("")

@@ -180,7 +180,7 @@ class NotebookRunner:
             # what papermill and jupyter_client log about the kernels killed below is noise now
             logging.disable(logging.CRITICAL)
             deadline = time.monotonic() + STOP_WAIT
-            while time.monotonic() < deadline and any(t.is_alive() for t in threads if t.ident):
+            while time.monotonic() < deadline and any(t.is_alive() for t in threads):
                 self._kill_kernels()  # again: a kernel may have started since
                 for t in threads:
                     if t.ident is not None:  # started
